@@ -1,0 +1,21 @@
+"""Balance, swing-up and the supervisor of the bicycle Acrobot (thesis ch. 4)."""
+
+from .laws import sat, wrap_angle
+from .lqr import design_lqr, pfl_lqr, upright_lqr
+from .params import STRATEGIES, U0_MODES, ControllerParams
+from .supervisor import MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, Supervisor
+
+__all__ = [
+    "ControllerParams",
+    "MODE_BALANCE",
+    "MODE_SWING_UP_1",
+    "MODE_SWING_UP_2",
+    "STRATEGIES",
+    "Supervisor",
+    "U0_MODES",
+    "design_lqr",
+    "pfl_lqr",
+    "sat",
+    "upright_lqr",
+    "wrap_angle",
+]

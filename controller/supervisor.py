@@ -1,0 +1,120 @@
+"""The supervisor: swing-up law or LQR balance, sampled with a fixed period (thesis Sec. 4.1.4, 4.1.7)."""
+
+from __future__ import annotations
+
+import math
+
+from plant import Acrobot, PlantParams
+
+from . import laws
+from .lqr import pfl_lqr, upright_lqr
+from .params import ControllerParams
+
+#: Controller modes, the ``mode`` output. Law 1 is the strategy's swing-up law
+#: (Lai's V1, Kobayashi's energy law, or the PFL PD), law 2 is Lai's V2.
+MODE_SWING_UP_1 = 1
+MODE_SWING_UP_2 = 2
+MODE_BALANCE = 3
+
+_SAMPLE_TOL = 1e-9
+
+
+class Supervisor:
+    """Discrete-time controller: samples the state at t = n·T, holds τ_ref in between.
+
+    Balance/swing-up switching follows the listing ``hysteresis``: LQR engages when
+    |θb| ≤ roa_b and |θp| ≤ roa_p, and stays engaged while |θb| ≤ β1 and |θp| ≤ β2
+    (angles wrapped to (−π, π]). Strategy ``lqr`` and ``pfl_lqr`` balance all the time.
+
+    Parameters
+    ----------
+    params : ControllerParams
+    model_params : PlantParams
+        The controller's model of the plant (gains, energy, PFL torque are computed from it).
+    """
+
+    def __init__(self, params: ControllerParams | None = None, model_params: PlantParams | None = None) -> None:
+        self.params = params if params is not None else ControllerParams()
+        self.model = Acrobot(model_params if model_params is not None else PlantParams())
+        c = self.params
+        if c.K is not None:
+            self.K = c.K
+        else:
+            self.K = tuple(float(k) for k in upright_lqr(self.model, c.lqr_q, c.lqr_r)[0].ravel())
+        self.K_pfl = tuple(float(k) for k in pfl_lqr(self.model, c.pfl_lqr_q, c.pfl_lqr_r)[0].ravel())
+        self.reset()
+
+    def reset(self) -> None:
+        self.tau_ref = 0.0
+        self.mode = 0
+        self.lqr_engaged = False
+        self.lqr_first_time = math.nan
+        self._n_next = 0
+
+    # ----- sampling -----------------------------------------------------------------
+    def do_step(self, t: float, h: float, x) -> float:
+        """Advance over [t, t+h) with the inputs x held; samples at each n·T inside the step's start.
+
+        The step must not be longer than the sample period (the held inputs would be stale
+        at later sample instants). Returns the held τ_ref. [N m]
+        """
+        T = self.params.sample_period
+        if not (math.isfinite(h) and h > 0.0):
+            raise ValueError(f"step size h must be > 0 s, got {h!r}")
+        if h > T * (1.0 + _SAMPLE_TOL):
+            raise ValueError(f"communication step {h!r} s is longer than the controller sample period {T!r} s")
+        for i, v in enumerate(x):
+            if not math.isfinite(v):
+                raise ValueError(f"input {('theta_b', 'theta_p', 'omega_b', 'omega_p')[i]} must be finite, got {v!r}")
+        t_sample = self._n_next * T
+        if t_sample <= t + T * _SAMPLE_TOL:
+            self.sample(t_sample, x)
+            self._n_next = math.floor(t / T + _SAMPLE_TOL) + 1
+        return self.tau_ref
+
+    def sample(self, t: float, x) -> float:
+        """Compute τ_ref from the state x at sample time t and update the mode. [N m]"""
+        c = self.params
+        s = c.strategy
+        if s == "lqr":
+            mode, tau = MODE_BALANCE, laws.state_feedback(self.K, x)
+        elif s == "pfl_lqr":
+            mode, tau = MODE_BALANCE, laws.pfl_lqr_law(self.model, self.K_pfl, x)
+        else:
+            self.lqr_engaged = self._lqr_on(x)
+            if self.lqr_engaged:
+                mode, tau = MODE_BALANCE, laws.state_feedback(self.K, x)
+            elif s == "lai":
+                if laws.lai_denominator(self.model, x, c) <= c.zeta:
+                    mode, tau = MODE_SWING_UP_2, laws.lai_law_2(self.model, x, c)
+                else:
+                    mode, tau = MODE_SWING_UP_1, laws.lai_law_1(self.model, x, c)
+            elif s == "kobayashi":
+                mode, tau = MODE_SWING_UP_1, laws.kobayashi_law(self.model, x, c)
+            else:
+                mode, tau = MODE_SWING_UP_1, laws.pfl_pd_law(self.model, x, c)
+        if mode == MODE_BALANCE and math.isnan(self.lqr_first_time):
+            self.lqr_first_time = t
+        if c.tau_max > 0.0:
+            tau = max(-c.tau_max, min(c.tau_max, tau))
+        if not math.isfinite(tau):
+            raise ValueError(f"control law {s!r} gave a non-finite torque {tau!r} at state {tuple(x)!r}")
+        self.mode = mode
+        self.tau_ref = tau
+        return tau
+
+    def _lqr_on(self, x) -> bool:
+        """The listing 'hysteresis': in the region of attraction, or engaged and inside the workspace."""
+        c = self.params
+        tb, tp = abs(laws.wrap_angle(x[0])), abs(laws.wrap_angle(x[1]))
+        if tb <= c.roa_b and tp <= c.roa_p:
+            return True
+        return self.lqr_engaged and tb <= c.beta_1 and tp <= c.beta_2
+
+    # ----- state save/restore -------------------------------------------------------
+    def get_state(self) -> tuple:
+        return (self.tau_ref, self.mode, self.lqr_engaged, self.lqr_first_time, self._n_next)
+
+    def set_state(self, state: tuple) -> None:
+        self.tau_ref, self.mode, self.lqr_engaged, self.lqr_first_time, self._n_next = (
+            float(state[0]), int(state[1]), bool(state[2]), float(state[3]), int(state[4]))

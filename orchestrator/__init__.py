@@ -1,0 +1,1 @@
+"""Composition of the blocks: direct simulation, co-simulation master and the acrobike CLI."""

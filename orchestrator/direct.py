@@ -1,0 +1,127 @@
+"""Direct simulation: plant, motor drive and controller composed in-process (no FMI).
+
+It steps the blocks in the signal-flow order the co-simulation master uses (Gauss-Seidel:
+controller → motor → plant) on a common base step, each block at its own communication
+step, so it is the reference the FMUs and the master are held to.
+
+Recorded row at time t: the plant's state at t, and the controller and actuator outputs
+applied over the plant step that starts at t.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from controller import ControllerParams, Supervisor
+from motor import DCMotorDrive, MotorParams
+from plant import BicyclePlant, PlantParams
+
+from .disturbance import Pulse
+
+RECORD_DTYPE = np.dtype(
+    [
+        ("time", "f8"),
+        ("theta_b_deg", "f8"),
+        ("theta_p_deg", "f8"),
+        ("omega_b", "f8"),
+        ("omega_p", "f8"),
+        ("tau", "f8"),
+        ("tau_ref", "f8"),
+        ("tau_d", "f8"),
+        ("mode", "i4"),
+        ("at_limit_b", "i4"),
+        ("at_limit_p", "i4"),
+        ("i_a", "f8"),
+        ("v_a", "f8"),
+    ]
+)
+
+
+@dataclass(frozen=True)
+class Rates:
+    """Communication steps of the blocks, s; each an integer multiple of ``base``."""
+
+    plant: float = 1e-4
+    motor: float = 1e-4
+    controller: float = 1e-3
+    output: float = 1e-3
+
+    @property
+    def base(self) -> float:
+        return min(self.plant, self.motor, self.controller)
+
+    def ratio(self, name: str) -> int:
+        """The block's step as a whole number of base steps; a non-integer ratio raises ValueError."""
+        step = getattr(self, name)
+        if not (math.isfinite(step) and step > 0.0):
+            raise ValueError(f"{name} step must be > 0 s, got {step!r}")
+        n = round(step / self.base)
+        if n < 1 or abs(n * self.base - step) > 1e-9 * step:
+            raise ValueError(f"{name} step {step!r} s is not an integer multiple of the base step {self.base!r} s")
+        return n
+
+
+@dataclass
+class Setup:
+    """Everything a run needs: blocks' parameters, initial state, disturbance and rates."""
+
+    plant: PlantParams = field(default_factory=PlantParams)
+    limit_model: str = "thesis"
+    controller: ControllerParams = field(default_factory=ControllerParams)
+    motor: MotorParams | None = None  # None: ideal actuator, τ = τ_ref
+    x0: tuple = (0.0, 0.0, 0.0, 0.0)
+    disturbance: Pulse = field(default_factory=Pulse)
+    rates: Rates = field(default_factory=Rates)
+    stop_time: float = 5.0
+    max_substep: float = 1e-4
+
+
+def simulate_direct(setup: Setup, progress=None) -> np.ndarray:
+    """Run the setup in-process; returns a structured array of RECORD_DTYPE rows.
+
+    ``progress``, if given, is called with the fraction done from time to time.
+    """
+    rates = setup.rates
+    h = rates.base
+    n_plant, n_motor, n_ctrl, n_out = (rates.ratio(k) for k in ("plant", "motor", "controller", "output"))
+    if not (math.isfinite(setup.stop_time) and setup.stop_time > 0.0):
+        raise ValueError(f"stop_time must be > 0 s, got {setup.stop_time!r}")
+    n_steps = round(setup.stop_time / h)
+    if abs(n_steps * h - setup.stop_time) > 1e-9 * setup.stop_time:
+        raise ValueError(f"stop_time {setup.stop_time!r} s is not a whole number of base steps {h!r} s")
+
+    plant = BicyclePlant(setup.plant, setup.limit_model, setup.max_substep)
+    plant.reset(*setup.x0)
+    ctrl = Supervisor(setup.controller, setup.plant)
+    drive = DCMotorDrive(setup.motor) if setup.motor is not None else None
+    h_plant, h_motor, h_ctrl = n_plant * h, n_motor * h, n_ctrl * h
+
+    rows = np.zeros(n_steps // n_out + 1, dtype=RECORD_DTYPE)
+    tau = tau_ref = 0.0
+    i_a = v_a = 0.0
+    r = 0
+    progress_every = max(1, n_steps // 100)
+    for k in range(n_steps + 1):
+        t = k * h
+        x = plant.x
+        if k < n_steps:
+            if k % n_ctrl == 0:
+                tau_ref = ctrl.do_step(t, h_ctrl, x)
+            if drive is None:
+                tau = tau_ref
+            elif k % n_motor == 0:
+                drive.step(h_motor, tau_ref, x[3])
+                tau, i_a, v_a = drive.tau, drive.i_a, drive.v_a
+        tau_d = setup.disturbance(t)
+        if k % n_out == 0:
+            rows[r] = (t, math.degrees(x[0]), math.degrees(x[1]), x[2], x[3], tau, tau_ref, tau_d, ctrl.mode,
+                       plant.at_limit_b, plant.at_limit_p, i_a, v_a)
+            r += 1
+        if k < n_steps and k % n_plant == 0:
+            plant.step(h_plant, tau, tau_d)
+        if progress is not None and k % progress_every == 0:
+            progress(k / n_steps)
+    return rows[:r]

@@ -1,0 +1,175 @@
+"""Equations of motion of the bicycle Acrobot (thesis ch. 3).
+
+State x = (θb, θp, ωb, ωp): bicycle tilt from upright, pendulum angle relative to the
+frame (Sec. 3.2), and their rates. Inputs: actuator torque τ on the pendulum joint and
+disturbance torque τd on the bicycle's ground joint (Eq. 4.34). Generalised forces are
+[τd, τ], so Eq. 3.7 reads M(θ)θ̈ + C(θ, θ̇)θ̇ + G(θ) = [τd, τ].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .params import PlantParams
+
+
+class Acrobot:
+    """The Acrobot model of one parameter set, with its constants computed once.
+
+    The scalar methods (``accelerations``, ``energy``) are the hot path of the integrator;
+    the matrix methods serve linearisation, controllers and tests.
+    """
+
+    __slots__ = ("params", "_m11_0", "_m12_0", "_m22", "_h", "_gb", "_gp")
+
+    def __init__(self, params: PlantParams | None = None) -> None:
+        p = params if params is not None else PlantParams()
+        self.params = p
+        J, R = p.J_rotor, p.gear_ratio
+        # M(θ) of Eq. 3.11 = constant part + 2h·cosθp (m11) and h·cosθp (m12), plus the rotor.
+        self._m11_0 = p.I_b + p.I_p + p.m_b * p.r_b**2 + p.m_p * p.l**2 + p.m_p * p.r_p**2 + J
+        self._m12_0 = p.I_p + p.m_p * p.r_p**2 + J * R
+        self._m22 = p.I_p + p.m_p * p.r_p**2 + J * R * R
+        self._h = p.m_p * p.r_p * p.l
+        self._gb = (p.m_b * p.r_b + p.m_p * p.l) * p.g
+        self._gp = p.m_p * p.r_p * p.g
+
+    # ----- matrix form, Eq. 3.8-3.11 -------------------------------------------------
+    def mass_matrix(self, theta_p: float) -> np.ndarray:
+        """Inertia matrix M(θ), Eq. 3.11 (Eq. 3.9a when I_b = I_p = 0). [kg m²]"""
+        m11, m12, m22 = self.mass_terms(theta_p)
+        return np.array([[m11, m12], [m12, m22]])
+
+    def mass_terms(self, theta_p: float) -> tuple[float, float, float]:
+        """(m11, m12, m22) of Eq. 3.11. [kg m²]"""
+        c = math.cos(theta_p)
+        return self._m11_0 + 2.0 * self._h * c, self._m12_0 + self._h * c, self._m22
+
+    def coriolis_matrix(self, theta_p: float, omega_b: float, omega_p: float) -> np.ndarray:
+        """Coriolis and centrifugal matrix C(θ, θ̇), Eq. 3.9b. [kg m²/s]"""
+        hs = self._h * math.sin(theta_p)
+        return np.array([[-2.0 * hs * omega_p, -hs * omega_p], [hs * omega_b, 0.0]])
+
+    def gravity_vector(self, theta_b: float, theta_p: float) -> np.ndarray:
+        """Gravity torques G(θ), Eq. 3.9c. [N m]"""
+        s_bp = math.sin(theta_b + theta_p)
+        return np.array([-self._gb * math.sin(theta_b) - self._gp * s_bp, -self._gp * s_bp])
+
+    def gravity_jacobian(self, theta_b: float, theta_p: float) -> np.ndarray:
+        """∂G/∂θ, Eq. 3.27c at θ = 0. [N m/rad]"""
+        c_bp = math.cos(theta_b + theta_p)
+        return np.array(
+            [[-self._gb * math.cos(theta_b) - self._gp * c_bp, -self._gp * c_bp], [-self._gp * c_bp, -self._gp * c_bp]]
+        )
+
+    def bias_forces(self, x) -> tuple[float, float]:
+        """(C(θ,θ̇)θ̇ + G(θ)) as two scalars, Eq. 3.9b-c. [N m]"""
+        theta_b, theta_p, omega_b, omega_p = x
+        hs = self._h * math.sin(theta_p)
+        s_bp = math.sin(theta_b + theta_p)
+        n1 = -hs * (2.0 * omega_b * omega_p + omega_p * omega_p) - self._gb * math.sin(theta_b) - self._gp * s_bp
+        n2 = hs * omega_b * omega_b - self._gp * s_bp
+        return n1, n2
+
+    def accelerations(self, x, tau: float, tau_d: float = 0.0) -> tuple[float, float]:
+        """Free accelerations (θ̈b, θ̈p) = M⁻¹([τd, τ] − Cθ̇ − G), Eq. 3.10 with Eq. 4.34's τd. [rad/s²]"""
+        m11, m12, m22 = self.mass_terms(x[1])
+        n1, n2 = self.bias_forces(x)
+        f1 = tau_d - n1
+        f2 = tau - n2
+        det = m11 * m22 - m12 * m12
+        return (m22 * f1 - m12 * f2) / det, (m11 * f2 - m12 * f1) / det
+
+    def derivative(self, x, tau: float, tau_d: float = 0.0) -> tuple[float, float, float, float]:
+        """ẋ = f(x, τ), Eq. 3.18."""
+        ab, ap = self.accelerations(x, tau, tau_d)
+        return x[2], x[3], ab, ap
+
+    # ----- energy, Eq. 3.2-3.4 and 4.1 ----------------------------------------------
+    def kinetic_energy(self, x) -> float:
+        """T = ½ θ̇ᵀ M(θ) θ̇, Eq. 3.4 (Eq. 3.3a when I_b = I_p = 0). [J]"""
+        m11, m12, m22 = self.mass_terms(x[1])
+        wb, wp = x[2], x[3]
+        return 0.5 * m11 * wb * wb + m12 * wb * wp + 0.5 * m22 * wp * wp
+
+    def potential_energy(self, x) -> float:
+        """U, Eq. 3.3b. [J]"""
+        return self._gb * math.cos(x[0]) + self._gp * math.cos(x[0] + x[1])
+
+    def energy(self, x) -> float:
+        """E = T + U, Eq. 4.1 (with θ̇b squared, see docs/errata.md). [J]"""
+        return self.kinetic_energy(x) + self.potential_energy(x)
+
+    @property
+    def upright_energy(self) -> float:
+        """E0 = U at θ = 0, the energy of the upright equilibrium (Sec. 4.1.2). [J]"""
+        return self._gb + self._gp
+
+    # ----- expanded differential equations, Eq. 3.19-3.20 and 4.34 -------------------
+    def j_tot(self, theta_p: float) -> float:
+        """J_tot = m_b r_b² + m_p l² sin²θp = det M / (m_p r_p²), Eq. 3.19 (I_b = I_p = 0). [kg m²]"""
+        p = self.params
+        return p.m_b * p.r_b**2 + p.m_p * p.l**2 * math.sin(theta_p) ** 2
+
+    def torque_terms(self, x, tau: float, tau_d: float = 0.0) -> dict[str, float]:
+        """The torque terms of Eq. 4.34 (T_bc … T_pd), from Eq. 3.20a/3.20b. [N m]
+
+        J_tot·θ̈b = T_bc + T_bg + T_bτ + T_bd and J_tot·θ̈p = T_pc + T_pg + T_pτ + T_pd.
+        Valid for the point-mass model of the thesis (I_b = I_p = J_rotor = 0).
+        """
+        p = self.params
+        theta_b, theta_p, wb, wp = x
+        s, c = math.sin(theta_p), math.cos(theta_p)
+        lr = p.l / p.r_p
+        sum2 = (wb + wp) ** 2
+        mass_ratio = p.m_b * p.r_b**2 / (p.m_p * p.r_p**2)
+        gb_ratio = 1.0 + p.m_b * p.r_b / (p.m_p * p.l)
+        s_bp = math.sin(theta_b + theta_p)
+        k_bt = 1.0 + lr * c
+        return {
+            "T_bc": self._h * s * (sum2 + lr * c * wb * wb),
+            "T_bg": p.g * p.m_p * p.l * (gb_ratio * math.sin(theta_b) - c * s_bp),
+            "T_btau": -k_bt * tau,
+            "T_bd": tau_d,
+            "T_pc": -self._h * s * (sum2 + (mass_ratio + lr * lr) * wb * wb + lr * c * (wb * wb + sum2)),
+            "T_pg": -p.g
+            * p.m_p
+            * p.l
+            * (gb_ratio * k_bt * math.sin(theta_b) - (p.m_b * p.r_b**2 / (p.m_p * p.r_p * p.l) + lr + c) * s_bp),
+            "T_ptau": self.k_ptau(theta_p) * tau,
+            "T_pd": -k_bt * tau_d,
+        }
+
+    def k_ptau(self, theta_p: float) -> float:
+        """K_pτ = 1 + m_b r_b²/(m_p r_p²) + (l/r_p)² + 2(l/r_p)cosθp, Eq. 3.20b / 4.34. [1]"""
+        p = self.params
+        lr = p.l / p.r_p
+        return 1.0 + p.m_b * p.r_b**2 / (p.m_p * p.r_p**2) + lr * lr + 2.0 * lr * math.cos(theta_p)
+
+    # ----- partial feedback linearisation, Eq. 3.21-3.22 and 4.27-4.33 ---------------
+    def pfl_torque(self, x, u: float) -> float:
+        """Torque that makes θ̈p = u: τ = m̄22·u + c̄2 + ḡ2, Eq. 4.29-4.31 (τd assumed 0). [N m]"""
+        m11, m12, m22 = self.mass_terms(x[1])
+        n1, n2 = self.bias_forces(x)
+        ratio = m12 / m11
+        return (m22 - m12 * ratio) * u + n2 - ratio * n1
+
+    def pfl_torque_expanded(self, x, u: float) -> float:
+        """The same torque in the thesis's expanded form, Eq. 3.21 / 4.33: (J_tot·u − T_pc − T_pg)/K_pτ.
+
+        Valid for I_b = I_p = J_rotor = 0. [N m]
+        """
+        terms = self.torque_terms(x, 0.0)
+        return (self.j_tot(x[1]) * u - terms["T_pc"] - terms["T_pg"]) / self.k_ptau(x[1])
+
+    def pfl_bicycle_acceleration(self, x, u: float) -> float:
+        """θ̈b of the PFL system, m11·θ̈b + c1 + g1 = −m12·u, Eq. 3.22c / 4.32a. [rad/s²]"""
+        m11, m12, _ = self.mass_terms(x[1])
+        n1, _ = self.bias_forces(x)
+        return (-n1 - m12 * u) / m11
+
+    def pfl_derivative(self, x, u: float) -> tuple[float, float, float, float]:
+        """ẋ of the PFL system, Eq. 3.22."""
+        return x[2], x[3], self.pfl_bicycle_acceleration(x, u), u

@@ -1,0 +1,102 @@
+"""Plant parameters: the bicycle as an Acrobot with angular limitation (thesis Table 2.1, Sec. 2.1, 3.6)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields, replace
+from typing import Any, Mapping
+
+
+def _p(default: float, unit: str, description: str, source: str = "") -> Any:
+    return field(default=default, metadata={"unit": unit, "description": description, "source": source})
+
+
+@dataclass(frozen=True)
+class PlantParams:
+    """Physical parameters of the limited Acrobot.
+
+    ============  ======  ============================================================
+    field         unit    meaning (source)
+    ============  ======  ============================================================
+    m_b           kg      bicycle mass, 31.118 as in every listing (Table 2.1 prints 31.12)
+    m_p           kg      pendulum mass (Table 2.1)
+    r_b           m       ground joint to bicycle centre of mass (Table 2.1)
+    r_p           m       actuator joint to pendulum centre of mass (Table 2.1)
+    l             m       height of the bicycle, ground to actuator joint (Table 2.1)
+    I_b           kg m2   bicycle inertia about its centre of mass (Eq. 3.11, 0 in the thesis)
+    I_p           kg m2   pendulum inertia about its centre of mass (Eq. 3.11, 0 in the thesis)
+    g             m/s2    gravity (listings)
+    J_rotor       kg m2   motor rotor inertia; 0 unless the rotor is reflected (Table 2.2)
+    gear_ratio    1       gear ratio used with J_rotor (Sec. 2.4)
+    theta_b_lim   rad     bicycle tilt limit, symmetric (Sec. 2.1: 30 deg)
+    theta_p_lim   rad     pendulum limit relative to the frame, symmetric (Sec. 2.1: 110 deg)
+    hyst_on       rad     limit detection switches on this far before the limit (Sec. 3.6)
+    hyst_off      rad     ... and off this far under the limit (Sec. 3.6)
+    ============  ======  ============================================================
+
+    The rotor of the pendulum motor sits on the frame and turns at θ̇b + R·θ̇p; with
+    ``J_rotor > 0`` its kinetic energy ½·J_rotor·(θ̇b + R·θ̇p)² is added to M(θ).
+    """
+
+    m_b: float = _p(31.118, "kg", "bicycle mass", "listings Sec. 4.1.7 (Table 2.1: 31.12)")
+    m_p: float = _p(5.0, "kg", "pendulum mass", "Table 2.1")
+    r_b: float = _p(0.4, "m", "distance ground joint to bicycle centre of mass", "Table 2.1")
+    r_p: float = _p(0.2, "m", "distance actuator joint to pendulum centre of mass", "Table 2.1")
+    l: float = _p(0.72, "m", "height of the bicycle (first link length)", "Table 2.1")
+    I_b: float = _p(0.0, "kg.m2", "bicycle inertia about its centre of mass", "Eq. 3.11")
+    I_p: float = _p(0.0, "kg.m2", "pendulum inertia about its centre of mass", "Eq. 3.11")
+    g: float = _p(9.81, "m/s2", "gravitational acceleration", "listings Sec. 4.1.7")
+    J_rotor: float = _p(0.0, "kg.m2", "motor rotor inertia added to M (0: not modelled)", "Table 2.2: 750 g cm2")
+    gear_ratio: float = _p(72.0, "1", "gear ratio between rotor and pendulum (with J_rotor)", "Sec. 2.4")
+    theta_b_lim: float = _p(math.radians(30.0), "rad", "bicycle tilt limit (symmetric)", "Sec. 2.1")
+    theta_p_lim: float = _p(math.radians(110.0), "rad", "pendulum limit relative to the frame", "Sec. 2.1")
+    hyst_on: float = _p(0.01, "rad", "limit detection on, distance before the limit", "Sec. 3.6")
+    hyst_off: float = _p(0.02, "rad", "limit detection off, distance under the limit", "Sec. 3.6")
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first parameter that is physically meaningless."""
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"plant parameter {f.name} must be a finite number, got {value!r}")
+        for name in ("m_b", "m_p", "r_b", "r_p", "l", "g", "gear_ratio"):
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f"plant parameter {name} must be > 0, got {getattr(self, name)!r}")
+        for name in ("I_b", "I_p", "J_rotor"):
+            if getattr(self, name) < 0.0:
+                raise ValueError(f"plant parameter {name} must be >= 0, got {getattr(self, name)!r}")
+        if not 0.0 < self.theta_b_lim < math.pi / 2:
+            raise ValueError(f"plant parameter theta_b_lim must be in (0, pi/2) rad, got {self.theta_b_lim!r}")
+        if not 0.0 < self.theta_p_lim < math.pi:
+            raise ValueError(f"plant parameter theta_p_lim must be in (0, pi) rad, got {self.theta_p_lim!r}")
+        if not 0.0 <= self.hyst_on < self.hyst_off:
+            raise ValueError(
+                f"plant parameters need 0 <= hyst_on < hyst_off, got hyst_on={self.hyst_on!r}, hyst_off={self.hyst_off!r}"
+            )
+
+    @classmethod
+    def from_dict(cls, values: Mapping[str, float]) -> "PlantParams":
+        """Build from a mapping; an unknown key raises ValueError naming it."""
+        return cls().with_(**values)
+
+    def with_(self, **changes: float) -> "PlantParams":
+        """A copy with some fields changed; unknown names raise ValueError."""
+        known = {f.name for f in fields(self)}
+        for name in changes:
+            if name not in known:
+                raise ValueError(f"unknown plant parameter {name!r}; known: {', '.join(sorted(known))}")
+        return replace(self, **{k: float(v) for k, v in changes.items()})
+
+    def as_dict(self) -> dict[str, float]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+    @staticmethod
+    def field_info() -> list[tuple[str, float, str, str, str]]:
+        """(name, default, unit, description, source) for every field, in declaration order."""
+        return [
+            (f.name, f.default, f.metadata["unit"], f.metadata["description"], f.metadata["source"])
+            for f in fields(PlantParams)
+        ]

@@ -1,0 +1,172 @@
+"""Controllers of thesis ch. 4: LQR designs, swing-up laws, supervisor, sampling."""
+
+import math
+
+import numpy as np
+import pytest
+
+from controller import (MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, ControllerParams, Supervisor,
+                        pfl_lqr, upright_lqr, wrap_angle)
+from controller import laws
+from plant import Acrobot, linearize_pfl, linearize_upright
+
+MODEL = Acrobot()
+
+
+def test_lqr_on_eq_3_28_gives_eq_4_16_and_poles_eq_4_17():
+    K, poles = upright_lqr(MODEL, q=0.1, r=1.0)
+    np.testing.assert_allclose(K.ravel(), [-975.63, -57.24, -227.34, -19.74], atol=0.006)
+    np.testing.assert_allclose(np.sort(poles.real), [-10.99, -8.09, -4.20, -4.16], atol=0.006)
+    A, B = linearize_upright(MODEL)
+    np.testing.assert_allclose(np.sort(np.linalg.eigvals(A - B @ K).real), np.sort(poles.real), atol=1e-9)
+
+
+def test_pfl_lqr_on_eq_3_32_gives_ten_times_eq_4_40b_and_poles_eq_4_42():
+    """Erratum 2: the listing's −1000·[−9.1805 …] and the poles of Eq. 4.42, not Eq. 4.40b's print."""
+    K, poles = pfl_lqr(MODEL, q=1000.0, r=1.0)
+    np.testing.assert_allclose(K.ravel(), [-9180.5, -570.2, -2154.8, -173.9], atol=0.06)
+    np.testing.assert_allclose(np.sort_complex(poles), [-31.767, -4.253 - 0.088j, -4.253 + 0.088j, -1.001],
+                               atol=6e-4)
+    A, B = linearize_pfl(MODEL)
+    eig_printed_gain = np.linalg.eigvals(A - B @ (K / 10.0))
+    assert not np.allclose(np.sort_complex(eig_printed_gain), np.sort_complex(poles), atol=0.1)
+
+
+def test_lqr_scalar_integrator_closed_form():
+    """python-control's check: ẋ = u with Q = q, R = r gives K = √(q/r)."""
+    from controller import design_lqr
+    K, poles = design_lqr(np.array([[0.0]]), np.array([[1.0]]), 4.0, 1.0)
+    assert K[0, 0] == pytest.approx(2.0, rel=1e-12) and poles[0] == pytest.approx(-2.0, rel=1e-12)
+
+
+def test_wrap_angle_and_sat():
+    assert wrap_angle(2 * math.pi + 0.01) == pytest.approx(0.01)
+    assert wrap_angle(-2 * math.pi + 0.01) == pytest.approx(0.01)
+    assert wrap_angle(math.pi) == math.pi and wrap_angle(-math.pi) == math.pi
+    assert (laws.sat(3.0), laws.sat(-0.4), laws.sat(-7.0)) == (1.0, -0.4, -1.0)
+
+
+def _lyapunov_rate(model, x, tau, V):
+    f = np.array(model.derivative(x, tau))
+    eps = 1e-7
+    return (V(np.array(x) + eps * f) - V(np.array(x) - eps * f)) / (2 * eps)
+
+
+@pytest.mark.parametrize("x", [(0.3, -0.4, 0.5, 2.0), (-1.0, 0.8, -1.2, -3.0), (2.0, 0.2, 0.1, 0.7)])
+def test_lai_law_1_makes_v1_decrease_as_eq_4_8(x):
+    """τ of Eq. 4.8b gives V̇1 = −λ1·θ̇p·sat(θ̇p/φ1) for V1 = ½(kp1θp² + kd1θ̇p² + ke1(E − E0)²)."""
+    c = ControllerParams(strategy="lai")
+    E0 = MODEL.upright_energy
+
+    def V1(y):
+        return 0.5 * (c.k_p1 * y[1] ** 2 + c.k_d1 * y[3] ** 2 + c.k_e1 * (MODEL.energy(y) - E0) ** 2)
+
+    tau = laws.lai_law_1(MODEL, x, c)
+    expected = -c.lambda_1 * x[3] * laws.sat(x[3] / c.phi_1)
+    assert _lyapunov_rate(MODEL, x, tau, V1) == pytest.approx(expected, rel=1e-5, abs=1e-6)
+
+
+@pytest.mark.parametrize("x", [(0.3, -0.4, 0.5, 2.0), (-1.0, 0.8, -1.2, -3.0)])
+def test_lai_law_2_makes_v2_decrease_as_eq_4_8d(x):
+    """τ of Eq. 4.8d (proportional term on θp) gives V̇2 = −kd2·bη·λ2·θ̇p·sat(θ̇p/φ2) ≤ 0."""
+    c = ControllerParams(strategy="lai")
+
+    def V2(y):
+        return 0.5 * (c.k_p2 * y[1] ** 2 + c.k_d2 * y[3] ** 2)
+
+    tau = laws.lai_law_2(MODEL, x, c)
+    _, b_eta = laws.lai_f_b(MODEL, x)
+    expected = -c.k_d2 * b_eta * c.lambda_a * (1 + c.r) * x[3] * laws.sat(x[3] / c.phi_2)
+    assert _lyapunov_rate(MODEL, x, tau, V2) == pytest.approx(expected, rel=1e-5, abs=1e-6)
+
+
+def test_kobayashi_law_drives_energy_error_down_eq_4_23():
+    c = ControllerParams(strategy="kobayashi")
+    x = (0.2, -0.3, 0.4, 1.5)
+    tau = laws.kobayashi_law(MODEL, x, c)
+    e_z = MODEL.energy(x) - MODEL.upright_energy
+    e_dot = _lyapunov_rate(MODEL, x, tau, MODEL.energy)
+    assert e_dot == pytest.approx(-c.mu * e_z * x[3] / (x[3] + c.epsilon), rel=1e-5)
+
+
+@pytest.mark.parametrize("u0_mode", ["zero", "sat", "atan"])
+def test_pfl_pd_gives_the_commanded_pendulum_acceleration(u0_mode):
+    c = ControllerParams(u0_mode=u0_mode)
+    x = (0.3, 0.5, -0.4, 1.1)
+    u0 = {"zero": 0.0,
+          "sat": 97.0 * laws.sat((MODEL.energy(x) - MODEL.upright_energy) * x[2]),
+          "atan": 700.0 * (105 * math.pi / 180) * math.atan(x[2])}[u0_mode]
+    u = -c.kp * x[1] - c.kd * x[3] + u0
+    assert MODEL.accelerations(x, laws.pfl_pd_law(MODEL, x, c))[1] == pytest.approx(u, rel=1e-10)
+
+
+def test_supervisor_engages_in_roa_and_stays_in_workspace():
+    s = Supervisor(ControllerParams(strategy="pfl_pd"))
+    d = math.radians
+    s.sample(0.0, (d(2.0), d(2.0), 0.0, 0.0))
+    assert s.mode == MODE_SWING_UP_1
+    s.sample(0.001, (d(0.5), d(1.0), 0.0, 0.0))
+    assert s.mode == MODE_BALANCE
+    s.sample(0.002, (d(25.0), d(95.0), 0.0, 0.0))
+    assert s.mode == MODE_BALANCE, "inside β1 = 30°, β2 = 100°"
+    s.sample(0.003, (d(25.0), d(101.0), 0.0, 0.0))
+    assert s.mode == MODE_SWING_UP_1
+    s.sample(0.004, (d(25.0), d(95.0), 0.0, 0.0))
+    assert s.mode == MODE_SWING_UP_1, "re-engages only inside the region of attraction"
+    assert s.lqr_first_time == 0.001
+
+
+def test_lai_switches_to_law_2_by_eq_4_19():
+    c = ControllerParams(strategy="lai", beta_1=1e-3, beta_2=1e-3, roa_b=1e-4, roa_p=1e-4)
+    s = Supervisor(c)
+    low = (math.pi, 0.0, 0.0, 0.0)  # hanging: E − E0 = −2U0 < 0, so the Eq. 4.19 function is negative
+    assert laws.lai_denominator(MODEL, low, c) <= c.zeta
+    s.sample(0.0, low)
+    assert s.mode == MODE_SWING_UP_2
+    s.sample(0.001, (0.3, 0.1, 0.5, 1.0))
+    assert s.mode == MODE_SWING_UP_1
+
+
+def test_output_is_held_between_samples_and_fractional_steps_agree():
+    """Stepping at T or at T/10 samples at the same instants n·T and gives the same outputs."""
+    def trajectory(t):
+        return (0.01 * math.sin(3 * t), 0.02 * math.cos(2 * t), 0.03 * math.cos(3 * t), -0.04 * math.sin(2 * t))
+
+    coarse, fine = Supervisor(ControllerParams(strategy="lqr")), Supervisor(ControllerParams(strategy="lqr"))
+    out_coarse = [coarse.do_step(n * 1e-3, 1e-3, trajectory(n * 1e-3)) for n in range(200)]
+    out_fine = []
+    for k in range(2000):
+        t = k * 1e-4
+        x = trajectory((k // 10) * 1e-3) if k % 10 == 0 else trajectory(t)  # same input at each n·T
+        tau = fine.do_step(t, 1e-4, x)
+        if k % 10 == 9:
+            out_fine.append(tau)
+    assert out_coarse == out_fine
+    held = Supervisor(ControllerParams(strategy="lqr"))
+    first = held.do_step(0.0, 1e-4, trajectory(0.0))
+    assert all(held.do_step(k * 1e-4, 1e-4, trajectory(k * 1e-4)) == first for k in range(1, 10))
+
+
+def test_step_longer_than_sample_period_is_refused():
+    with pytest.raises(ValueError, match="longer than the controller sample period"):
+        Supervisor().do_step(0.0, 2e-3, (0.0, 0.0, 0.0, 0.0))
+
+
+def test_torque_limit():
+    s = Supervisor(ControllerParams(strategy="lqr", tau_max=5.0))
+    assert s.sample(0.0, (0.01, 0.0, 0.0, 0.0)) == 5.0
+    assert Supervisor(ControllerParams(strategy="lqr")).sample(0.0, (0.01, 0.0, 0.0, 0.0)) == pytest.approx(9.7563, abs=1e-3)
+
+
+def test_gains_are_computed_from_the_plant_model():
+    from plant import PlantParams
+    heavier = Supervisor(ControllerParams(strategy="lqr"), PlantParams(m_p=6.0))
+    assert heavier.K[0] != pytest.approx(-975.63, abs=1.0)
+
+
+@pytest.mark.parametrize("change, message", [({"strategy": "pid"}, "strategy"), ({"zeta": 1.0}, "zeta"),
+                                             ({"sample_period": 0.0}, "sample_period"),
+                                             ({"kq": 1.0}, "unknown controller parameter 'kq'")])
+def test_bad_controller_parameters(change, message):
+    with pytest.raises(ValueError, match=message):
+        ControllerParams.from_dict(change)
