@@ -1,0 +1,46 @@
+"""DCMotorDrive.fmu: motor.DCMotorDrive behind the slave interface."""
+
+from __future__ import annotations
+
+from .motor import CONTROL_MODES, DCMotorDrive, MotorParams
+from .slave import StepError
+
+#: FMU parameter names that are not MotorParams fields, and MotorParams fields the FMU does not expose.
+FMU_ONLY = ("control_mode", "feed_forward")
+NOT_EXPOSED = ("reflect_rotor_inertia",)
+CALCULATED = ("reflected_inertia", "R_a", "phi_m", "k", "K_p", "T_i")
+_FIELDS = [f.name for f in MotorParams.__dataclass_fields__.values() if f.name not in FMU_ONLY + NOT_EXPOSED]
+_OUTPUTS = {
+    "tau": lambda d: d.tau,
+    "i_a": lambda d: d.i_a,
+    "v_a": lambda d: d.v_a,
+    "omega_m": lambda d: d.omega_m,
+}
+
+
+class Model:
+    """Drive reset at the omega_p input's value; outputs are the drive's state after a step."""
+
+    def __init__(self, v):
+        code = v["control_mode"]
+        if not 1 <= code <= len(CONTROL_MODES):
+            choices = ", ".join(f"{i + 1} {m}" for i, m in enumerate(CONTROL_MODES))
+            raise StepError(f"parameter control_mode must be one of {choices}; got {code!r}")
+        params = MotorParams(**{name: v[name] for name in _FIELDS}, control_mode=CONTROL_MODES[code - 1],
+                             feed_forward=bool(v["feed_forward"]))
+        self.drive = DCMotorDrive(params)
+        self.drive.reset(v["omega_p"])
+
+    def step(self, t, h, v):
+        self.drive.step(h, v["tau_ref"], v["omega_p"])
+
+    def output(self, name):
+        if name in CALCULATED:
+            return getattr(self.drive.params, name)
+        return _OUTPUTS[name](self.drive)
+
+    def get_state(self):
+        return self.drive.get_state()
+
+    def set_state(self, state):
+        self.drive.set_state(state)

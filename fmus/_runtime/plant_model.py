@@ -1,0 +1,43 @@
+"""BicycleAcrobot.fmu: plant.BicyclePlant behind the slave interface."""
+
+from __future__ import annotations
+
+from .plant import LIMIT_MODELS, BicyclePlant, PlantParams
+from .slave import StepError
+
+_LIMIT_NAMES = {code: name for name, code in LIMIT_MODELS.items()}
+_FIELDS = [f[0] for f in PlantParams.field_info()]
+_OUTPUTS = {
+    "theta_b": lambda p: p.x[0],
+    "theta_p": lambda p: p.x[1],
+    "omega_b": lambda p: p.x[2],
+    "omega_p": lambda p: p.x[3],
+    "at_limit_b": lambda p: p.at_limit_b,
+    "at_limit_p": lambda p: p.at_limit_p,
+    "energy": lambda p: p.energy,
+}
+
+
+class Model:
+    """Parameters and initial state from the FMU's values; outputs are the state after a step."""
+
+    def __init__(self, v):
+        code = v["limit_model"]
+        if code not in _LIMIT_NAMES:
+            choices = ", ".join(f"{c} {n}" for c, n in sorted(_LIMIT_NAMES.items()))
+            raise StepError(f"parameter limit_model must be one of {choices}; got {code!r}")
+        params = PlantParams(**{name: v[name] for name in _FIELDS})
+        self.plant = BicyclePlant(params, _LIMIT_NAMES[code], v["max_substep"])
+        self.plant.reset(v["theta_b0"], v["theta_p0"], v["omega_b0"], v["omega_p0"])
+
+    def step(self, t, h, v):
+        self.plant.step(h, v["tau"], v["tau_d"])
+
+    def output(self, name):
+        return _OUTPUTS[name](self.plant)
+
+    def get_state(self):
+        return self.plant.get_state()
+
+    def set_state(self, state):
+        self.plant.set_state(state)

@@ -1,0 +1,186 @@
+"""Host-side helpers: environment for non-Python hosts, clean process exit, an fmpy wrapper."""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import shutil
+import site
+import sys
+import sysconfig
+import tempfile
+import zipfile
+from pathlib import Path
+
+STATUS_NAMES = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
+
+
+# ----- non-Python hosts ----------------------------------------------------------------
+def libpython_path() -> str:
+    """The shared libpython of this interpreter; RuntimeError if it was built without one."""
+    if not sysconfig.get_config_var("Py_ENABLE_SHARED"):
+        raise RuntimeError(f"{sys.base_prefix}: Python was built without --enable-shared (no libpython*.so); "
+                           "a non-Python host cannot run the FMUs with it")
+    libdir = sysconfig.get_config_var("LIBDIR") or ""
+    for name in (sysconfig.get_config_var("INSTSONAME"), sysconfig.get_config_var("LDLIBRARY")):
+        path = os.path.join(libdir, name or "")
+        if name and os.path.isfile(path):
+            return os.path.realpath(path)
+    raise RuntimeError(f"no shared libpython found in {libdir!r}")
+
+
+def python_path() -> str:
+    """This environment's site-packages (numpy, scipy), for an interpreter embedded by a non-Python host."""
+    seen: list[str] = []
+    for p in [*site.getsitepackages(), sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]:
+        if p not in seen and os.path.isdir(p):
+            seen.append(p)
+    return os.pathsep.join(seen)
+
+
+def host_env() -> dict[str, str]:
+    return {"LD_PRELOAD": libpython_path(), "PYTHONPATH": python_path()}
+
+
+def host_env_lines() -> list[str]:
+    """``LD_PRELOAD=…`` and ``PYTHONPATH=…`` for running the FMUs in a non-Python host (C, Java, …)."""
+    return [f"{k}={v}" for k, v in host_env().items()]
+
+
+# ----- clean exit (pythonfmu issue #229) ------------------------------------------------
+def finalize_pythonfmu_libraries() -> list[str]:
+    """Call finalizePythonInterpreter() of every pythonfmu binary loaded in this process.
+
+    pythonfmu 0.7 binaries cannot be unloaded, and their exit-time destructor touches a static
+    that the C++ runtime has already destroyed, which can abort the process at exit. Calling the
+    function before exit makes that destructor a no-op. Call it once, after every instance of
+    these FMUs has been freed (fmpy: freeInstance; libcosim: the execution deleted); no FMU of
+    theirs may be used afterwards. Finds the libraries via /proc/self/maps, so it also covers
+    FMUs loaded by libcosim. Returns the library paths.
+    """
+    paths: list[str] = []
+    try:
+        with open("/proc/self/maps") as f:
+            for line in f:
+                parts = line.rstrip("\n").split(maxsplit=5)
+                p = parts[5] if len(parts) == 6 else ""
+                if p.endswith(" (deleted)"):  # extraction dir already removed; the mapping stays
+                    p = p[: -len(" (deleted)")]
+                if p.endswith(".so") and "/binaries/linux64/" in p and p not in paths:
+                    paths.append(p)
+    except OSError:
+        return []
+    done = []
+    for p in paths:
+        try:
+            lib = ctypes.CDLL(p, mode=getattr(os, "RTLD_NOLOAD", 4))  # the loaded copy, never a new one
+            fn = lib.finalizePythonInterpreter
+        except (OSError, AttributeError):
+            continue
+        fn.restype = None
+        fn()
+        done.append(p)
+    return done
+
+
+# ----- fmpy wrapper --------------------------------------------------------------------
+def make_callbacks(sink: list):
+    """fmi2CallbackFunctions whose logger appends (instance, status, category, message) to sink."""
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                           fmi2CallbackLoggerTYPE)
+    from fmpy.logging import addLoggerProxy
+
+    def _log(env, instance, status, category, message):
+        sink.append(((instance or b"").decode(), STATUS_NAMES[status] if 0 <= status < 6 else str(status),
+                     (category or b"").decode(), (message or b"").decode("utf-8", "replace")))
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(_log)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(ctypes.byref(cb))
+    cb._keepalive = _log
+    return cb
+
+
+class Fmu:
+    """One fmpy FMU2Slave instance of an FMU file, with captured log messages and by-name access.
+
+    ``Fmu(path, "plant", logging_on=True).init(params)``, ``set(tau=1.0)``, ``step(t, h)``
+    (returns the fmi2Status, 0 OK, 2 Discard), ``get("theta_b")``, ``close()``.
+    """
+
+    def __init__(self, path, instance_name: str = "instance", *, logging_on: bool = True, unzip_dir=None):
+        import fmpy
+        from fmpy.fmi2 import FMU2Slave
+
+        self.path = Path(path)
+        self.md = fmpy.read_model_description(str(path))
+        self._own_dir = unzip_dir is None
+        if unzip_dir is None:
+            unzip_dir = tempfile.mkdtemp(prefix=f"acrobike_{self.path.stem}_")
+            with zipfile.ZipFile(self.path) as z:
+                z.extractall(unzip_dir)
+        self.unzip_dir = str(unzip_dir)
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.log: list = []
+        self.callbacks = make_callbacks(self.log)
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
+                             modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
+        self.fmu.instantiate(callbacks=self.callbacks, loggingOn=logging_on)
+        self._closed = False
+
+    def set(self, **values) -> None:
+        for name, value in values.items():
+            v = self.vars[name]
+            if v.type == "Real":
+                self.fmu.setReal([v.valueReference], [float(value)])
+            elif v.type == "Integer":
+                self.fmu.setInteger([v.valueReference], [int(value)])
+            elif v.type == "Boolean":
+                self.fmu.setBoolean([v.valueReference], [bool(value)])
+            else:
+                raise ValueError(f"unsupported type of {name}")
+
+    def get(self, *names):
+        out = []
+        for name in names:
+            v = self.vars[name]
+            getter = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger, "Boolean": self.fmu.getBoolean}[v.type]
+            out.append(getter([v.valueReference])[0])
+        return out[0] if len(out) == 1 else tuple(out)
+
+    def init(self, values: dict | None = None, start_time: float = 0.0) -> "Fmu":
+        self.fmu.setupExperiment(startTime=start_time)
+        self.fmu.enterInitializationMode()
+        if values:
+            self.set(**values)
+        self.fmu.exitInitializationMode()
+        return self
+
+    def step(self, t: float, h: float) -> int:
+        """fmi2DoStep; returns the status instead of raising."""
+        from fmpy.fmi1 import FMICallException
+
+        try:
+            return int(self.fmu.fmi2DoStep(self.fmu.component, t, h, 1))
+        except FMICallException as exc:
+            return int(exc.status)
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self.fmu.terminate()
+        finally:
+            self.fmu.fmi2FreeInstance(self.fmu.component)
+            if self._own_dir:
+                shutil.rmtree(self.unzip_dir, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()

@@ -1,0 +1,198 @@
+"""The variables of the three FMUs, generated from the params classes' field metadata.
+
+Each FMU is described by an ``FmuSpec``: its variables (name, type, causality, variability,
+start, unit, description, optional min/max) in valueReference order, the packages it bundles,
+its default experiment and its ModelStructure dependencies. The build, the slaves (which get
+the table as a literal) and docs/fmus.md all use these tables.
+"""
+
+from __future__ import annotations
+
+import inspect
+import re
+from dataclasses import dataclass, field, fields
+
+from controller import MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, STRATEGIES, U0_MODES, ControllerParams, Supervisor
+from motor import CONTROL_MODES, DCMotorDrive, MotorParams
+from plant import LIMIT_MODELS, BicyclePlant, PlantParams
+
+#: Field metadata units -> FMI unit names.
+_UNIT_ALIASES = {"": "1", "-": "1", "N m": "N.m", "kg m^2": "kg.m2", "kg m2": "kg.m2", "V s": "V.s",
+                 "Vs": "V.s", "N m s": "N.m.s"}
+
+
+def fmi_unit(unit: str) -> str:
+    """The FMI unit name of a field-metadata unit string."""
+    return _UNIT_ALIASES.get(unit.strip(), unit.strip())
+
+
+@dataclass
+class FmuSpec:
+    name: str
+    description: str
+    packages: tuple[str, ...]
+    model_module: str
+    variables: list[dict] = field(default_factory=list)
+    default_experiment: dict = field(default_factory=dict)
+    output_dependencies: dict[str, list[str]] = field(default_factory=dict)
+    initial_dependencies: dict[str, list[str] | None] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+    def add(self, name, type_, causality, variability, start, unit, description, **extra):
+        v = {"name": name, "type": type_, "causality": causality, "variability": variability, "start": start,
+             "unit": unit if type_ == "Real" else None, "description": description}
+        v.update(extra)
+        if type_ == "Real" and v["start"] is not None:
+            v["start"] = float(v["start"])
+        self.variables.append(v)
+
+    def names(self, causality: str) -> list[str]:
+        return [v["name"] for v in self.variables if v["causality"] == causality]
+
+
+def _param_text(description: str, source: str) -> str:
+    return f"{description} ({source})" if source else description
+
+
+def _doc(obj) -> tuple[str, str]:
+    """(description, unit) from a docstring that ends in '[unit]'."""
+    text = " ".join(inspect.getdoc(obj).split())
+    m = re.search(r"\[([^\]]+)\]\.?$", text)
+    unit = fmi_unit(m.group(1)) if m else "1"
+    desc = text[: m.start()].strip() if m else text
+    return desc.rstrip(" ."), unit
+
+
+def _options(mapping: dict[str, int]) -> str:
+    return ", ".join(f"{code} {name}" for name, code in sorted(mapping.items(), key=lambda kv: kv[1]))
+
+
+def plant_spec() -> FmuSpec:
+    s = FmuSpec("BicycleAcrobot", "Bicycle Acrobot with angular limitation (thesis ch. 3), plant.BicyclePlant",
+                ("plant",), "plant_model",
+                default_experiment=dict(startTime=0.0, stopTime=5.0, stepSize=1e-4))
+    s.add("tau", "Real", "input", "continuous", 0.0, "N.m", "actuator torque on the pendulum joint, held over the step")
+    s.add("tau_d", "Real", "input", "continuous", 0.0, "N.m", "disturbance torque on the bicycle (ground) joint, held over the step")
+    s.add("theta_b", "Real", "output", "continuous", None, "rad", "bicycle tilt from upright, after the step")
+    s.add("theta_p", "Real", "output", "continuous", None, "rad", "pendulum angle relative to the frame, after the step")
+    s.add("omega_b", "Real", "output", "continuous", None, "rad/s", "bicycle tilt rate, after the step")
+    s.add("omega_p", "Real", "output", "continuous", None, "rad/s", "pendulum rate relative to the frame, after the step")
+    s.add("at_limit_b", "Integer", "output", "discrete", None, None, _doc(BicyclePlant.at_limit_b)[0], min=-1, max=1)
+    s.add("at_limit_p", "Integer", "output", "discrete", None, None, _doc(BicyclePlant.at_limit_p)[0], min=-1, max=1)
+    desc, unit = _doc(BicyclePlant.energy)
+    s.add("energy", "Real", "output", "continuous", None, unit, desc)
+    for name, default, unit, description, source in PlantParams.field_info():
+        s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit), _param_text(description, source))
+    s.add("limit_model", "Integer", "parameter", "fixed", LIMIT_MODELS["thesis"], None,
+          f"angular limit model: {_options(LIMIT_MODELS)} (plant.limits)", min=min(LIMIT_MODELS.values()),
+          max=max(LIMIT_MODELS.values()))
+    s.add("max_substep", "Real", "parameter", "fixed", inspect.signature(BicyclePlant).parameters["max_substep"].default,
+          "s", "longest internal RK4 sub-step; a communication step h is split into ceil(h/max_substep) equal sub-steps")
+    for name, unit, text in (("theta_b0", "rad", "initial bicycle tilt"), ("theta_p0", "rad", "initial pendulum angle"),
+                             ("omega_b0", "rad/s", "initial bicycle tilt rate"),
+                             ("omega_p0", "rad/s", "initial pendulum rate")):
+        s.add(name, "Real", "parameter", "fixed", 0.0, unit, f"{text}; a link placed on its limit starts resting there")
+    params = s.names("parameter")
+    s.output_dependencies = {n: [] for n in s.names("output")}
+    s.initial_dependencies = {n: params for n in s.names("output")}
+    return s
+
+
+def motor_spec() -> FmuSpec:
+    s = FmuSpec("DCMotorDrive", "Converter, DC motor, gear and current controller (thesis Sec. 2.4-2.5), motor.DCMotorDrive",
+                ("motor",), "motor_model",
+                default_experiment=dict(startTime=0.0, stopTime=5.0, stepSize=MotorParams().T_s))
+    s.add("tau_ref", "Real", "input", "continuous", 0.0, "N.m", "torque reference at the pendulum, held over the step")
+    s.add("omega_p", "Real", "input", "continuous", 0.0, "rad/s",
+          "pendulum speed relative to the frame, held over the step (the motor turns at R*omega_p); "
+          "its value at exitInitializationMode sets the initial converter voltage")
+    for name, attr in (("tau", DCMotorDrive.tau), ("i_a", DCMotorDrive.i_a), ("v_a", DCMotorDrive.v_a),
+                       ("omega_m", DCMotorDrive.omega_m)):
+        desc, unit = _doc(attr)
+        s.add(name, "Real", "output", "continuous", None, unit, f"{desc}, after the step")
+    defaults = MotorParams()
+    for f in fields(MotorParams):
+        meta = f.metadata
+        if f.name == "reflect_rotor_inertia":
+            continue
+        if f.name == "control_mode":
+            codes = {m: i + 1 for i, m in enumerate(CONTROL_MODES)}
+            s.add("control_mode", "Integer", "parameter", "fixed", codes[defaults.control_mode], None,
+                  f"control mode: {_options(codes)}; {meta['description']} ({meta['source']})", min=1, max=len(codes))
+        elif f.name == "feed_forward":
+            s.add("feed_forward", "Boolean", "parameter", "fixed", defaults.feed_forward, None,
+                  _param_text(meta["description"], meta["source"]))
+        elif f.name == "I_max":
+            s.add("I_max", "Real", "parameter", "fixed", defaults.I_max, fmi_unit(meta["unit"]),
+                  f"armature current limit, default 3*I_an ({meta['source']})")
+        else:
+            s.add(f.name, "Real", "parameter", "fixed", getattr(defaults, f.name), fmi_unit(meta["unit"]),
+                  _param_text(meta["description"], meta["source"]))
+    desc, unit = _doc(MotorParams.reflected_inertia)
+    s.add("reflected_inertia", "Real", "calculatedParameter", "fixed", None, unit,
+          "rotor inertia seen at the pendulum, J_rotor*R^2; this FMU does not model it. To model the rotor "
+          "in the plant, set the plant's J_rotor to this FMU's J_rotor and its gear_ratio to R")
+    for name in ("R_a", "phi_m", "k", "K_p", "T_i"):
+        desc, unit = _doc(getattr(MotorParams, name))
+        s.add(name, "Real", "calculatedParameter", "fixed", None, unit, desc)
+    data = ["V_an", "N_n", "N_0", "I_an", "I_0"]
+    s.output_dependencies = {n: [] for n in s.names("output")}
+    everything = s.names("parameter") + ["omega_p"]
+    s.initial_dependencies = {n: everything for n in s.names("output")}
+    s.initial_dependencies.update({
+        "reflected_inertia": ["J_rotor", "R"], "R_a": data, "phi_m": data, "k": data + ["tau_n"],
+        "K_p": data + ["L_a", "f_pwm", "T_s"], "T_i": data + ["L_a"]})
+    s.notes.append("A communication step must be an integer multiple or an integer fraction of T_s.")
+    return s
+
+
+def supervisor_spec() -> FmuSpec:
+    defaults = ControllerParams()
+    designed = Supervisor(defaults, PlantParams())
+    s = FmuSpec("Supervisor", "Swing-up and LQR balance supervisor (thesis ch. 4), controller.Supervisor",
+                ("plant", "controller"), "supervisor_model",
+                default_experiment=dict(startTime=0.0, stopTime=5.0, stepSize=defaults.sample_period))
+    for name, unit, text in (("theta_b", "rad", "measured bicycle tilt"), ("theta_p", "rad", "measured pendulum angle"),
+                             ("omega_b", "rad/s", "measured bicycle tilt rate"),
+                             ("omega_p", "rad/s", "measured pendulum rate")):
+        s.add(name, "Real", "input", "continuous", 0.0, unit, f"{text}, sampled at the sample instants n*sample_period")
+    s.add("tau_ref", "Real", "output", "discrete", None, "N.m",
+          "torque reference at the pendulum, computed at the last sample instant and held")
+    s.add("mode", "Integer", "output", "discrete", None, None,
+          f"active law: 0 before the first sample, {MODE_SWING_UP_1} swing-up (law 1), "
+          f"{MODE_SWING_UP_2} Lai's law 2, {MODE_BALANCE} LQR balance", min=0, max=MODE_BALANCE)
+    s.add("strategy", "Integer", "parameter", "fixed", STRATEGIES[defaults.strategy], None,
+          f"control strategy: {_options(STRATEGIES)} (ch. 4)", min=min(STRATEGIES.values()), max=max(STRATEGIES.values()))
+    k_units = ("N.m/rad", "N.m/rad", "N.m.s/rad", "N.m.s/rad")
+    for i, (k, unit, x) in enumerate(zip(designed.K, k_units, ("theta_b", "theta_p", "omega_b", "omega_p")), 1):
+        s.add(f"K_{i}", "Real", "parameter", "fixed", k, unit,
+              f"LQR gain on {x} (tau = -K x, Eq. 4.12/4.16); default designed at build time from the default "
+              f"plant model with Q = {defaults.lqr_q}*I, R = {defaults.lqr_r} (Eq. 4.14), not redesigned "
+              f"when the model parameters change")
+    pfl_units = ("1/s2", "1/s2", "1/s", "1/s")
+    for i, (k, unit, x) in enumerate(zip(designed.K_pfl, pfl_units, ("theta_b", "theta_p", "omega_b", "omega_p")), 1):
+        s.add(f"K_pfl_{i}", "Real", "parameter", "fixed", k, unit,
+              f"PFL-LQR gain on {x} (u = d2theta_p/dt2 = -K_pfl x, strategy 5); default designed at build time "
+              f"with Q = {defaults.pfl_lqr_q}*I, R = {defaults.pfl_lqr_r} (Eq. 4.39)")
+    for name, default, unit, description, source in ControllerParams.field_info():
+        if name in ("strategy", "K", "lqr_q", "lqr_r", "pfl_lqr_q", "pfl_lqr_r"):
+            continue
+        if name == "u0_mode":
+            s.add("u0_mode", "Integer", "parameter", "fixed", U0_MODES[default], None,
+                  f"PD reference input u0: {_options(U0_MODES)} ({source})", min=min(U0_MODES.values()),
+                  max=max(U0_MODES.values()))
+            continue
+        s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit), _param_text(description, source))
+    model_fields = ("m_b", "m_p", "r_b", "r_p", "l", "I_b", "I_p", "g", "J_rotor", "gear_ratio")
+    for name, default, unit, description, source in PlantParams.field_info():
+        if name in model_fields:
+            s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit),
+                  f"controller's plant model: {_param_text(description, source)}")
+    s.output_dependencies = {n: [] for n in s.names("output")}
+    s.initial_dependencies = {n: [] for n in s.names("output")}
+    s.notes.append("A communication step longer than sample_period is refused (fmi2Discard).")
+    return s
+
+
+def all_specs() -> dict[str, FmuSpec]:
+    return {s.name: s for s in (plant_spec(), motor_spec(), supervisor_spec())}
