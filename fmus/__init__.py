@@ -1,7 +1,22 @@
-"""The three FMUs (BicycleAcrobot, DCMotorDrive, Supervisor): build, staleness, host support."""
+"""The three FMUs (BicycleAcrobot, DCMotorDrive, Supervisor): build, staleness, host support.
 
-from .build import DEFAULT_OUT, FMU_NAMES, build_all, is_stale
-from .host import Fmu, finalize_pythonfmu_libraries, host_env_lines
+``build_all(out_dir)``, ``is_stale(out_dir)``, ``host_env_lines()``, ``finalize_pythonfmu_libraries()``,
+``Fmu`` (an fmpy wrapper), ``FMU_NAMES`` and ``DEFAULT_OUT``; ``python -m fmus.build [--out DIR]``.
+"""
 
-__all__ = ["DEFAULT_OUT", "FMU_NAMES", "Fmu", "build_all", "finalize_pythonfmu_libraries", "host_env_lines",
-           "is_stale"]
+from __future__ import annotations
+
+import importlib
+
+_EXPORTS = {
+    "DEFAULT_OUT": "build", "FMU_NAMES": "build", "build_all": "build", "is_stale": "build",
+    "Fmu": "host", "finalize_pythonfmu_libraries": "host", "host_env_lines": "host",
+}
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    # lazy, so that ``python -m fmus.build`` does not import fmus.build twice
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

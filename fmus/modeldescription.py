@@ -109,9 +109,6 @@ def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
                     el.set(key, str(int(v[key])))
             if v["start"] is not None:
                 el.set("start", str(int(v["start"])))
-        # keep attribute order stable: type attributes as written above
-        if v["start"] is None and "initial" in sv.attrib and v["causality"] != "input":
-            pass
 
     for tag in ("UnitDefinitions", "TypeDefinitions", "DefaultExperiment", "ModelStructure"):
         for el in root.findall(tag):
