@@ -3,7 +3,11 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test test-slow clean
+.PHONY: run test test-slow clean fmus
+
+FMU_DIR := build/fmus
+FMU_STAMP := $(FMU_DIR)/.built
+FMU_SOURCES := $(shell find fmus plant motor controller -name '*.py' -o -name '*.txt' 2>/dev/null)
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -11,10 +15,17 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-run: $(STAMP)
+# the FMUs: rebuilt when their sources change (fmus.build skips the work if their hashes still match)
+$(FMU_STAMP): $(STAMP) $(FMU_SOURCES)
+	$(PY) -m fmus.build --if-stale --out $(FMU_DIR)
+	touch $@
+
+fmus: $(FMU_STAMP)
+
+run: $(STAMP) $(FMU_STAMP)
 	$(VENV)/bin/acrobike run default
 
-test: $(STAMP)
+test: $(STAMP) $(FMU_STAMP)
 	$(PY) -m pytest -q
 
 test-slow: $(STAMP)

@@ -35,17 +35,28 @@ def source_files() -> list[Path]:
     return sorted(files)
 
 
-def source_hash() -> str:
-    """sha256 over the FMUs' source files, the pythonfmu version and the project version."""
-    import pythonfmu
+def _versions() -> str:
+    """Versions of what the build's output depends on (start values are computed with them)."""
+    from importlib.metadata import PackageNotFoundError, version
 
+    out = [f"acrobike {project_version()}"]
+    for dist in ("pythonfmu", "numpy", "scipy", "control"):
+        try:
+            out.append(f"{dist} {version(dist)}")
+        except PackageNotFoundError:
+            out.append(f"{dist} -")
+    return "; ".join(out)
+
+
+def source_hash() -> str:
+    """sha256 over the FMUs' source files and the versions of the packages the build uses."""
     h = hashlib.sha256()
     for p in source_files():
         h.update(p.relative_to(ROOT).as_posix().encode())
         h.update(b"\0")
         h.update(p.read_bytes())
         h.update(b"\0")
-    h.update(f"pythonfmu {pythonfmu.__version__}; acrobike {project_version()}".encode())
+    h.update(_versions().encode())
     return h.hexdigest()
 
 
@@ -146,8 +157,8 @@ def _build_one(spec, out_dir: Path, work: Path, digest: str) -> Path:
     with zipfile.ZipFile(fmu) as z:
         if f"binaries/linux64/{spec.name}.so" not in z.namelist():
             raise RuntimeError(f"{fmu}: binaries/linux64/{spec.name}.so is missing")
-    info = {"fmu": spec.name, "source_sha256": digest, "acrobike_version": project_version(),
-            "pythonfmu_version": pythonfmu.__version__, "private_package": alias}
+    info = {"fmu": spec.name, "source_sha256": digest, "built_with": _versions(), "private_package": alias,
+            "slave_module": script.stem}
     rezip_fmu(fmu, lambda md: complete_model_description(md, spec, version=project_version()),
               extra={BUILD_INFO: (json.dumps(info, indent=1, sort_keys=True) + "\n").encode()})
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -175,7 +175,7 @@ def supervisor_spec() -> FmuSpec:
               f"PFL-LQR gain on {x} (u = d2theta_p/dt2 = -K_pfl x, strategy 5); default designed at build time "
               f"with Q = {defaults.pfl_lqr_q}*I, R = {defaults.pfl_lqr_r} (Eq. 4.39)")
     for name, default, unit, description, source in ControllerParams.field_info():
-        if name in ("strategy", "K", "lqr_q", "lqr_r", "pfl_lqr_q", "pfl_lqr_r"):
+        if name in ("strategy", "K", "K_pfl", "lqr_q", "lqr_r", "pfl_lqr_q", "pfl_lqr_r"):
             continue
         if name == "u0_mode":
             s.add("u0_mode", "Integer", "parameter", "fixed", U0_MODES[default], None,

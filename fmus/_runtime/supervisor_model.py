@@ -6,9 +6,9 @@ from .controller import STRATEGIES, U0_MODES, ControllerParams, Supervisor
 from .plant import PlantParams
 from .slave import StepError
 
-#: ControllerParams fields the FMU replaces (options as Integers, K as K_1..K_4) or leaves out
-#: (LQR design weights: the gains are parameters, designed at build time).
-REPLACED = ("strategy", "u0_mode", "K")
+#: ControllerParams fields the FMU replaces (options as Integers, K and K_pfl as K_1..K_4 and K_pfl_1..K_pfl_4)
+#: or leaves out (LQR design weights: the gains are parameters, designed at build time).
+REPLACED = ("strategy", "u0_mode", "K", "K_pfl")
 DESIGN_ONLY = ("lqr_q", "lqr_r", "pfl_lqr_q", "pfl_lqr_r")
 #: PlantParams fields of the controller's plant model (the limits do not enter the control laws).
 MODEL_FIELDS = ("m_b", "m_p", "r_b", "r_p", "l", "I_b", "I_p", "g", "J_rotor", "gear_ratio")
@@ -32,10 +32,10 @@ class Model:
         strategy = _option(v, "strategy", _STRATEGY_NAMES)
         u0_mode = _option(v, "u0_mode", _U0_NAMES)
         params = ControllerParams(strategy=strategy, u0_mode=u0_mode, K=tuple(v[f"K_{i}"] for i in range(1, 5)),
+                                  K_pfl=tuple(v[f"K_pfl_{i}"] for i in range(1, 5)),
                                   **{name: v[name] for name in _FIELDS})
         model = PlantParams().with_(**{name: v[name] for name in MODEL_FIELDS})
         self.sup = Supervisor(params, model)
-        self.sup.K_pfl = tuple(v[f"K_pfl_{i}"] for i in range(1, 5))
 
     def step(self, t, h, v):
         self.sup.do_step(t, h, (v["theta_b"], v["theta_p"], v["omega_b"], v["omega_p"]))
