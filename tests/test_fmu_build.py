@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import math
 import json
 import shutil
 import subprocess
@@ -142,3 +143,12 @@ def test_docs_table_is_current():
 
     doc = Path(fmus.build.ROOT) / "docs" / "fmus.md"
     assert doc.read_text() == render(), "docs/fmus.md is out of date: run python -m fmus.docs"
+
+
+@pytest.mark.parametrize("name", FMU_NAMES)
+def test_fmpy_simulate_fmu_runs_each_with_its_defaults(fmu_paths, name):
+    import fmpy
+
+    result = fmpy.simulate_fmu(str(fmu_paths[name]), stop_time=0.01)
+    assert result["time"][-1] == pytest.approx(0.01)
+    assert all(math.isfinite(v) for v in result[-1].tolist())

@@ -144,7 +144,11 @@ class AcrobikeSlave(Fmi2Slave):
     # ----- full FMU state (hooks of the pythonfmu binary) -----------------------------
     def _get_fmu_state(self):
         # The binary keeps the returned object as the fmi2FMUstate: return an immutable snapshot.
-        return pickle.dumps({k: getattr(self, k) for k in self._STATE_KEYS}, protocol=pickle.HIGHEST_PROTOCOL)
+        try:
+            return pickle.dumps({k: getattr(self, k) for k in self._STATE_KEYS}, protocol=pickle.HIGHEST_PROTOCOL)
+        except Exception as exc:  # noqa: BLE001
+            self._fail(f"getFMUstate failed: {exc}")
+            return b""
 
     def _set_fmu_state(self, state):
         try:
