@@ -33,3 +33,11 @@ test-slow: $(STAMP)
 
 clean:
 	rm -rf $(VENV) build results
+
+.PHONY: references
+references: $(STAMP)
+	$(PY) -m orchestrator.references
+
+.PHONY: bench
+bench: $(STAMP)
+	$(PY) -m orchestrator.bench

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import control
 import numpy as np
 
 from plant import Acrobot, linearize_pfl, linearize_upright
@@ -10,6 +9,7 @@ from plant import Acrobot, linearize_pfl, linearize_upright
 
 def design_lqr(A: np.ndarray, B: np.ndarray, q: float, r: float) -> tuple[np.ndarray, np.ndarray]:
     """Gain K (1×4) and closed-loop poles of u = −Kx for Q = q·I, R = r: K = R⁻¹BᵀP (Eq. 4.12-4.15)."""
+    import control  # only where gains are designed: the FMUs get theirs as parameters
     K, _, poles = control.lqr(A, B, q * np.eye(A.shape[0]), r * np.eye(B.shape[1]))
     return np.asarray(K), np.asarray(poles)
 

@@ -39,6 +39,7 @@ class ControllerParams:
     pfl_lqr_q: float = _p(1000.0, "", "PFL-LQR state weight Q = q·I on Eq. 3.32", "Eq. 4.39a")
     pfl_lqr_r: float = _p(1.0, "", "PFL-LQR input weight R", "Eq. 4.39b")
     K: tuple | None = _p(None, "N.m/rad, N.m.s/rad", "LQR gain on (θb, θp, ωb, ωp); None = designed", "Eq. 4.16")
+    K_pfl: tuple | None = _p(None, "1/s2, 1/s", "PFL-LQR gain on (θb, θp, ωb, ωp); None = designed", "Eq. 4.40")
     # PFL PD swing-up, Eq. 4.35 / 4.45
     kp: float = _p(700.0, "1/s2", "PD proportional gain ω0²", "Eq. 4.45a")
     kd: float = _p(0.4598 * 2 * math.sqrt(700.0), "1/s", "PD derivative gain 2ζω0", "Eq. 4.45b")
@@ -62,8 +63,9 @@ class ControllerParams:
     epsilon: float = _p(0.001, "rad/s", "Kobayashi regulariser ε << 1", "Eq. 4.24, listing Sec. 4.2.6")
 
     def __post_init__(self) -> None:
-        if self.K is not None:
-            object.__setattr__(self, "K", tuple(float(k) for k in self.K))
+        for name in ("K", "K_pfl"):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, tuple(float(k) for k in getattr(self, name)))
         self.validate()
 
     def validate(self) -> None:
@@ -88,8 +90,10 @@ class ControllerParams:
             raise ValueError(f"controller parameter zeta must be < 0 (Eq. 4.19), got {self.zeta!r}")
         if not -1.0 < self.r < 1.0:
             raise ValueError(f"controller parameter r must lie in (-1, 1) (Eq. 4.9), got {self.r!r}")
-        if self.K is not None and (len(self.K) != 4 or not all(math.isfinite(k) for k in self.K)):
-            raise ValueError(f"controller parameter K must be 4 finite gains, got {self.K!r}")
+        for name in ("K", "K_pfl"):
+            gains = getattr(self, name)
+            if gains is not None and (len(gains) != 4 or not all(math.isfinite(k) for k in gains)):
+                raise ValueError(f"controller parameter {name} must be 4 finite gains, got {gains!r}")
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any]) -> "ControllerParams":

@@ -19,12 +19,18 @@ MODE_BALANCE = 3
 _SAMPLE_TOL = 1e-9
 
 
+def _gains(K) -> tuple[float, float, float, float]:
+    return tuple(float(k) for k in K.ravel())
+
+
 class Supervisor:
     """Discrete-time controller: samples the state at t = n·T, holds τ_ref in between.
 
     Balance/swing-up switching follows the listing ``hysteresis``: LQR engages when
     |θb| ≤ roa_b and |θp| ≤ roa_p, and stays engaged while |θb| ≤ β1 and |θp| ≤ β2
     (angles wrapped to (−π, π]). Strategy ``lqr`` and ``pfl_lqr`` balance all the time.
+
+    The LQR gains are designed from the model (python-control) unless the parameters give them.
 
     Parameters
     ----------
@@ -37,11 +43,8 @@ class Supervisor:
         self.params = params if params is not None else ControllerParams()
         self.model = Acrobot(model_params if model_params is not None else PlantParams())
         c = self.params
-        if c.K is not None:
-            self.K = c.K
-        else:
-            self.K = tuple(float(k) for k in upright_lqr(self.model, c.lqr_q, c.lqr_r)[0].ravel())
-        self.K_pfl = tuple(float(k) for k in pfl_lqr(self.model, c.pfl_lqr_q, c.pfl_lqr_r)[0].ravel())
+        self.K = c.K if c.K is not None else _gains(upright_lqr(self.model, c.lqr_q, c.lqr_r)[0])
+        self.K_pfl = c.K_pfl if c.K_pfl is not None else _gains(pfl_lqr(self.model, c.pfl_lqr_q, c.pfl_lqr_r)[0])
         self.reset()
 
     def reset(self) -> None:

@@ -1,52 +1,153 @@
-"""The acrobike command line."""
+"""acrobike: run the thesis's experiments on the bicycle Acrobot, directly or as FMU co-simulation."""
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 
 class UsageError(Exception):
     """A user's mistake: reported in one line with exit code 2."""
 
 
-def _cmd_list(args) -> int:
-    from .scenarios import SCENARIOS
+def _fmu_dir(args) -> Path:
+    from .run import DEFAULT_FMU_DIR
 
-    for name, make in SCENARIOS.items():
-        print(f"{name:12s} {(make.__doc__ or '').splitlines()[0]}")
+    return Path(args.fmu_dir) if getattr(args, "fmu_dir", None) else DEFAULT_FMU_DIR
+
+
+def _require_fmus(fmu_dir: Path) -> None:
+    import fmus
+
+    if fmus.is_stale(fmu_dir):
+        raise UsageError(f"the FMUs in {fmu_dir} are missing or older than the sources; run `acrobike build-fmus`")
+
+
+def _progress_bar(stream=sys.stderr):
+    import time
+
+    start = time.monotonic()
+    state = {"shown": False}
+
+    def update(fraction: float) -> None:
+        if time.monotonic() - start < 1.0 and fraction < 1.0:
+            return
+        filled = int(40 * fraction)
+        stream.write(f"\r[{'#' * filled}{'.' * (40 - filled)}] {100 * fraction:5.1f} %")
+        stream.flush()
+        state["shown"] = True
+
+    def close() -> None:
+        if state["shown"]:
+            stream.write("\n")
+
+    return update, close
+
+
+def _cmd_list(args) -> int:
+    from .scenario import load_scenario, scenario_names
+
+    for name in scenario_names():
+        s = load_scenario(name)
+        print(f"{name:13s} {s.system:6s} {s.title} ({s.source})")
     return 0
 
 
 def _cmd_run(args) -> int:
-    import numpy as np
-
-    from .direct import simulate_direct
-    from .scenarios import SCENARIOS
+    from .plotting import plot_trace
+    from .recording import write_csv
+    from .run import simulate
+    from .scenario import load_scenario
     from .summary import summarize
 
-    if args.scenario not in SCENARIOS:
-        raise UsageError(f"unknown scenario {args.scenario!r}; `acrobike list` shows them")
-    setup = SCENARIOS[args.scenario]()
+    scenario = load_scenario(args.scenario)
+    if args.set:
+        scenario = scenario.with_set(args.set)
     if args.stop_time is not None:
-        setup.stop_time = args.stop_time
+        scenario.stop_time = args.stop_time
+        scenario.check()
+    if not args.direct:
+        _require_fmus(_fmu_dir(args))
+    update, close = _progress_bar()
     try:
-        rows = simulate_direct(setup)
-    except ValueError as exc:
-        raise UsageError(str(exc)) from None
+        rows = simulate(scenario, direct=args.direct, fmu_dir=_fmu_dir(args), progress=update)
+    finally:
+        close()
+    out = Path(args.out)
+    csv = write_csv(out / f"{scenario.name}.csv", rows, with_motor="motor" in scenario.instances)
     print(summarize(rows))
+    print(f"trace: {csv}")
+    if args.plot:
+        png = plot_trace(rows, out / f"{scenario.name}.png", f"{scenario.name}: {scenario.title}")
+        print(f"plot: {png}")
+    return 0
+
+
+def _cmd_plot(args) -> int:
+    from .plotting import plot_trace
+    from .recording import read_csv
+
+    rows = read_csv(Path(args.csv))
+    png = plot_trace(rows, Path(args.csv).with_suffix(".png"), Path(args.csv).stem)
+    print(f"plot: {png}")
+    return 0
+
+
+def _cmd_build_fmus(args) -> int:
+    import fmus
+
+    out = Path(args.out) if args.out else _fmu_dir(args)
+    for name, path in fmus.build_all(out).items():
+        print(f"{name}: {path}")
+    return 0
+
+
+def _cmd_validate(args) -> int:
+    from fmpy.validation import validate_fmu
+
+    fmu_dir = _fmu_dir(args)
+    _require_fmus(fmu_dir)
+    failures = 0
+    for fmu in sorted(fmu_dir.glob("*.fmu")):
+        problems = validate_fmu(str(fmu))
+        print(f"{fmu.name}: {'valid' if not problems else '; '.join(problems)}")
+        failures += bool(problems)
+    return 1 if failures else 0
+
+
+def _cmd_host_env(args) -> int:
+    import fmus
+
+    for line in fmus.host_env_lines():
+        print(line)
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="acrobike", description=__doc__)
+    parser.add_argument("--fmu-dir", help="where the FMUs are (default: build/fmus of the project)")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("list", help="list the scenarios")
     p.set_defaults(func=_cmd_list)
-    p = sub.add_parser("run", help="run a scenario")
-    p.add_argument("scenario")
-    p.add_argument("--stop-time", type=float, default=None, help="override the stop time, s")
+    p = sub.add_parser("run", help="run a scenario and write its CSV trace")
+    p.add_argument("scenario", help="a name from `acrobike list`, or a path to a .toml file")
+    p.add_argument("--out", default="results", help="output folder (default: results)")
+    p.add_argument("--plot", action="store_true", help="also write a PNG plot")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="instance.name=value (SI, or name_deg)")
+    p.add_argument("--stop-time", type=float, help="override the stop time, s")
+    p.add_argument("--direct", action="store_true", help="run the Python models in-process instead of the FMUs")
     p.set_defaults(func=_cmd_run)
+    p = sub.add_parser("plot", help="plot a CSV trace written by `run`")
+    p.add_argument("csv")
+    p.set_defaults(func=_cmd_plot)
+    p = sub.add_parser("build-fmus", help="build the three FMUs")
+    p.add_argument("--out", help="output folder (default: build/fmus)")
+    p.set_defaults(func=_cmd_build_fmus)
+    p = sub.add_parser("validate", help="validate the built FMUs with fmpy")
+    p.set_defaults(func=_cmd_validate)
+    p = sub.add_parser("host-env", help="print LD_PRELOAD and PYTHONPATH for non-Python FMI hosts")
+    p.set_defaults(func=_cmd_host_env)
     return parser
 
 
@@ -55,9 +156,12 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return args.func(args)
-    except UsageError as exc:
+    except (UsageError, ValueError) as exc:
         print(f"acrobike: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        if "fmus" in sys.modules:  # FMUs were loaded: shut their interpreter hooks down cleanly
+            sys.modules["fmus"].finalize_pythonfmu_libraries()
 
 
 if __name__ == "__main__":

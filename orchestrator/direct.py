@@ -71,6 +71,7 @@ class Setup:
     plant: PlantParams = field(default_factory=PlantParams)
     limit_model: str = "thesis"
     controller: ControllerParams = field(default_factory=ControllerParams)
+    controller_model: PlantParams | None = None  # the controller's model of the plant; None: exact
     motor: MotorParams | None = None  # None: ideal actuator, τ = τ_ref
     x0: tuple = (0.0, 0.0, 0.0, 0.0)
     disturbance: Pulse = field(default_factory=Pulse)
@@ -95,7 +96,7 @@ def simulate_direct(setup: Setup, progress=None) -> np.ndarray:
 
     plant = BicyclePlant(setup.plant, setup.limit_model, setup.max_substep)
     plant.reset(*setup.x0)
-    ctrl = Supervisor(setup.controller, setup.plant)
+    ctrl = Supervisor(setup.controller, setup.controller_model or setup.plant)
     drive = DCMotorDrive(setup.motor) if setup.motor is not None else None
     h_plant, h_motor, h_ctrl = n_plant * h, n_motor * h, n_ctrl * h
 

@@ -1,0 +1,67 @@
+"""Benchmark: the default scenario for 10 s of simulated time, three ways in one process.
+
+direct (in-process Python models), the fmpy master (this package) and libcosim (libcosimpy,
+from the same .ssp: same FMUs, parameters and step sizes). The push is left out so that
+all three do the same work (libcosim has no input for it). Prints wall times, real-time
+factors and ratios measured in this run.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+from .disturbance import Pulse
+from .master import co_simulate
+from .direct import simulate_direct
+from .run import DEFAULT_FMU_DIR
+from .scenario import load_scenario
+from .ssp import make_ssp
+
+SIM_TIME = 10.0
+
+
+def _libcosim(ssp: Path, stop_time: float) -> float:
+    from libcosimpy.CosimExecution import CosimExecution
+
+    execution = CosimExecution.from_ssp_file(str(ssp))
+    start = time.perf_counter()
+    execution.simulate_until(target_time=int(round(stop_time * 1e9)))
+    return time.perf_counter() - start
+
+
+def main() -> int:
+    import fmus
+
+    if fmus.is_stale(DEFAULT_FMU_DIR):
+        fmus.build_all(DEFAULT_FMU_DIR)
+    scenario = load_scenario("default")
+    scenario.stop_time = SIM_TIME
+    scenario.disturbance = Pulse()
+    timings = {}
+    start = time.perf_counter()
+    simulate_direct(scenario.to_setup())
+    timings["direct"] = time.perf_counter() - start
+    with tempfile.TemporaryDirectory() as tmp:
+        ssp = make_ssp(scenario, DEFAULT_FMU_DIR, Path(tmp) / "default.ssp")
+        start = time.perf_counter()
+        co_simulate(ssp, SIM_TIME, scenario.rates.output)
+        timings["fmpy master"] = time.perf_counter() - start
+        try:
+            timings["libcosim"] = _libcosim(ssp, SIM_TIME)
+        except ImportError:
+            print("libcosimpy is not installed: `pip install libcosimpy`")
+    print(f"default scenario, {SIM_TIME:g} s simulated, three FMUs (plant and drive 0.1 ms, controller 1 ms)")
+    print(f"{'run':14s} {'wall [s]':>9s} {'real-time factor':>17s}")
+    for name, wall in timings.items():
+        print(f"{name:14s} {wall:9.2f} {SIM_TIME / wall:17.2f}")
+    print(f"master / direct   = {timings['fmpy master'] / timings['direct']:.2f}  (target <= 2)")
+    if "libcosim" in timings:
+        print(f"master / libcosim = {timings['fmpy master'] / timings['libcosim']:.2f}  (target < 1)")
+    fmus.finalize_pythonfmu_libraries()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

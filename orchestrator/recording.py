@@ -1,0 +1,42 @@
+"""CSV traces: one header row, one row per output instant."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+MOTOR_COLUMNS = ("i_a", "v_a")
+UNITS = {"time": "s", "theta_b_deg": "deg", "theta_p_deg": "deg", "omega_b": "rad/s", "omega_p": "rad/s",
+         "tau": "N m on the pendulum", "tau_ref": "N m", "tau_d": "N m on the bicycle", "mode": "1 swing-up, 2 Lai law 2, 3 LQR",
+         "at_limit_b": "-1/0/+1", "at_limit_p": "-1/0/+1", "i_a": "A", "v_a": "V"}
+
+
+def columns(rows: np.ndarray, with_motor: bool) -> list[str]:
+    names = list(rows.dtype.names)
+    return names if with_motor else [n for n in names if n not in MOTOR_COLUMNS]
+
+
+def write_csv(path: Path, rows: np.ndarray, with_motor: bool) -> Path:
+    """Write the recorded rows; integer columns as integers, the rest with 12 significant digits."""
+    names = columns(rows, with_motor)
+    fmt = ["%d" if rows.dtype[n].kind == "i" else "%.12g" for n in names]
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    table = np.column_stack([rows[n] for n in names])
+    np.savetxt(path, table, fmt=fmt, delimiter=",", header=",".join(names), comments="")
+    return path
+
+
+def read_csv(path: Path) -> np.ndarray:
+    """A trace written by write_csv, as a structured array; a malformed file raises ValueError."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"no such file: {path}")
+    try:
+        data = np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="ascii")
+    except Exception as exc:
+        raise ValueError(f"{path}: not a trace CSV ({exc})") from None
+    if data.dtype.names is None or "time" not in data.dtype.names:
+        raise ValueError(f"{path}: not a trace CSV (no 'time' column)")
+    return np.atleast_1d(data)

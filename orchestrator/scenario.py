@@ -1,0 +1,134 @@
+"""Scenario files: one thesis experiment each, every parameter explicit (TOML).
+
+A file holds ``title``, ``source`` (thesis section), ``system`` (``ideal``: controller →
+plant; ``motor``: controller → motor drive → plant), ``stop_time`` [s], ``[rates]`` (each
+block's communication step and the output interval, s), ``[plant]``, ``[motor]``,
+``[controller]`` (FMU parameter names, SI, or ``*_deg`` for angles), ``[disturbance]``
+(``magnitude`` N m, ``start`` s, ``duration`` s) and ``[regression]`` (what the test against
+the reference trace checks).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .direct import Rates, Setup
+from .disturbance import Pulse
+from .parameters import controller_from, motor_from, parameter_table, plant_from, resolve_name
+
+SCENARIO_DIR = Path(__file__).parent / "scenarios"
+SYSTEMS = {"ideal": ("controller", "plant"), "motor": ("controller", "motor", "plant")}
+PHYSICAL_PLANT_NAMES = [n for n in parameter_table("plant") if n in parameter_table("controller")]  # the model
+
+
+@dataclass
+class Scenario:
+    name: str
+    title: str
+    source: str
+    system: str
+    stop_time: float
+    rates: Rates
+    params: dict[str, dict[str, Any]]
+    disturbance: Pulse = field(default_factory=Pulse)
+    regression: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def instances(self) -> tuple[str, ...]:
+        return SYSTEMS[self.system]
+
+    def with_set(self, assignments: list[str]) -> "Scenario":
+        """A copy with ``instance.name=value`` assignments applied (SI, or *_deg for angles)."""
+        new = copy.deepcopy(self)
+        for text in assignments:
+            if "=" not in text or "." not in text.split("=", 1)[0]:
+                raise ValueError(f"--set expects instance.name=value, got {text!r}")
+            key, raw = text.split("=", 1)
+            instance, name = key.split(".", 1)
+            if instance not in new.instances:
+                raise ValueError(f"unknown instance {instance!r} in --set {text!r}; this system has "
+                                 f"{', '.join(new.instances)}")
+            try:
+                value = float(raw)
+            except ValueError:
+                raise ValueError(f"--set {text!r}: value {raw!r} is not a number") from None
+            si_name, si_value = resolve_name(instance, name, value)
+            new.params[instance][si_name] = si_value
+        new.check()
+        return new
+
+    def check(self) -> None:
+        """Raise ValueError if a parameter is unknown or out of range, or a rate ratio not an integer."""
+        self.to_setup()
+        for block in ("plant", "motor", "controller", "output"):
+            self.rates.ratio(block)
+        if not (math.isfinite(self.stop_time) and self.stop_time > 0.0):
+            raise ValueError(f"stop_time must be > 0 s, got {self.stop_time!r}")
+
+    def fmu_parameters(self, instance: str) -> dict[str, Any]:
+        """Start values for one FMU instance; the controller also gets the plant's physics."""
+        values = dict(self.params[instance])
+        if instance == "controller":
+            for name in PHYSICAL_PLANT_NAMES:
+                if name in self.params["plant"] and name not in values:
+                    values[name] = self.params["plant"][name]
+        return values
+
+    def to_setup(self) -> Setup:
+        """The direct simulation's Setup for this scenario."""
+        plant, limit_model, x0, max_substep = plant_from(self.params["plant"])
+        controller, model = controller_from(self.fmu_parameters("controller"))
+        motor = motor_from(self.params["motor"]) if "motor" in self.instances else None
+        return Setup(plant=plant, limit_model=limit_model, controller=controller, controller_model=model,
+                     motor=motor, x0=x0, disturbance=self.disturbance, rates=self.rates,
+                     stop_time=self.stop_time, max_substep=max_substep)
+
+
+def scenario_names() -> list[str]:
+    return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
+
+
+def load_scenario(name_or_path: str) -> Scenario:
+    """Read a scenario by name (from orchestrator/scenarios) or by path; errors are ValueError."""
+    path = Path(name_or_path)
+    if not path.suffix:
+        path = SCENARIO_DIR / f"{name_or_path}.toml"
+    if not path.is_file():
+        raise ValueError(f"unknown scenario {name_or_path!r}; `acrobike list` shows them")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path}: {exc}") from None
+    return from_dict(path.stem, data)
+
+
+def from_dict(name: str, data: dict[str, Any]) -> Scenario:
+    known = {"title", "source", "system", "stop_time", "rates", "plant", "motor", "controller",
+             "disturbance", "regression"}
+    for key in data:
+        if key not in known:
+            raise ValueError(f"scenario {name}: unknown key {key!r}")
+    system = data.get("system", "ideal")
+    if system not in SYSTEMS:
+        raise ValueError(f"scenario {name}: system must be one of {', '.join(SYSTEMS)}, got {system!r}")
+    params: dict[str, dict[str, Any]] = {}
+    for instance in SYSTEMS[system]:
+        params[instance] = {}
+        for key, value in data.get(instance, {}).items():
+            si_name, si_value = resolve_name(instance, key, value)
+            params[instance][si_name] = si_value
+    try:
+        rates = Rates(**data.get("rates", {}))
+        pulse = Pulse(**data.get("disturbance", {}))
+    except TypeError as exc:
+        raise ValueError(f"scenario {name}: {exc}") from None
+    scenario = Scenario(name=name, title=data.get("title", name), source=data.get("source", ""), system=system,
+                        stop_time=float(data.get("stop_time", 5.0)), rates=rates, params=params,
+                        disturbance=pulse, regression=dict(data.get("regression", {})))
+    scenario.check()
+    return scenario

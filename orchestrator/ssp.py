@@ -1,0 +1,106 @@
+"""SSP system files: the shipped .ssd templates, a scenario's .ssp, and reading one back.
+
+An .ssp is a zip with SystemStructure.ssd and the FMUs under resources/. A scenario's .ssp
+carries its parameters as ParameterBindings and its communication steps as
+osp:StepSizeHint annotations, so libcosim runs the same system from the same file.
+"""
+
+from __future__ import annotations
+
+import copy
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+from fmpy.ssp.ssd import read_ssd
+from lxml import etree
+
+SYSTEM_DIR = Path(__file__).parent / "systems"
+NS = {
+    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+    "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+    "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+}
+FMU_NAMES = {"controller": "Supervisor", "motor": "DCMotorDrive", "plant": "BicycleAcrobot"}
+
+
+@dataclass
+class Component:
+    name: str
+    source: str
+    step: float
+    parameters: dict[str, tuple[str, str]]  # name -> (type, value text)
+
+
+@dataclass
+class SystemFile:
+    """What the master needs from an .ssp: components in stepping order and connections."""
+
+    path: Path
+    components: list[Component]
+    connections: list[tuple[str, str, str, str]]  # (from element, output, to element, input)
+
+
+def _ssv(tag: str) -> str:
+    return f"{{{NS['ssv']}}}{tag}"
+
+
+def _value(value) -> tuple[str, str]:
+    if isinstance(value, bool):
+        return "Boolean", "true" if value else "false"
+    if isinstance(value, int):
+        return "Integer", str(value)
+    return "Real", repr(float(value))
+
+
+def make_ssp(scenario, fmu_dir: Path, out: Path) -> Path:
+    """Write ``out`` (.ssp) for a scenario: its system's template, parameters, steps and FMUs."""
+    tree = etree.parse(str(SYSTEM_DIR / f"{scenario.system}.ssd"))
+    root = tree.getroot()
+    rates = scenario.rates
+    for comp in root.iterfind(".//ssd:Component", NS):
+        name = comp.get("name")
+        comp.find(".//osp:StepSizeHint", NS).set("value", repr(getattr(rates, name)))
+        bindings = etree.Element(f"{{{NS['ssd']}}}ParameterBindings")
+        binding = etree.SubElement(bindings, f"{{{NS['ssd']}}}ParameterBinding")
+        values = etree.SubElement(binding, f"{{{NS['ssd']}}}ParameterValues")
+        pset = etree.SubElement(values, _ssv("ParameterSet"), version="1.0", name=f"{scenario.name}.{name}")
+        params = etree.SubElement(pset, _ssv("Parameters"))
+        for pname, pvalue in scenario.fmu_parameters(name).items():
+            kind, text = _value(pvalue)
+            p = etree.SubElement(params, _ssv("Parameter"), name=pname)
+            etree.SubElement(p, _ssv(kind), value=text)
+        comp.insert(list(comp).index(comp.find("ssd:Annotations", NS)), bindings)
+    experiment = root.find("ssd:DefaultExperiment", NS)
+    experiment.set("stopTime", repr(scenario.stop_time))
+    experiment.find(".//osp:FixedStepAlgorithm", NS).set("baseStepSize", repr(rates.base))
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zf:
+        zf.writestr("SystemStructure.ssd", etree.tostring(root, xml_declaration=True, encoding="UTF-8"))
+        for comp in root.iterfind(".//ssd:Component", NS):
+            fmu = Path(fmu_dir) / Path(comp.get("source")).name
+            if not fmu.is_file():
+                raise ValueError(f"missing FMU {fmu}; run `acrobike build-fmus`")
+            zf.write(fmu, comp.get("source"))
+    return out
+
+
+def read_system(path: Path) -> SystemFile:
+    """Components (stepping order = document order), their steps and parameters, and connections."""
+    ssd = read_ssd(str(path))  # validates against the SSP schema
+    with zipfile.ZipFile(path) as zf:
+        root = etree.fromstring(zf.read("SystemStructure.ssd"))
+    hints = {c.get("name"): float(c.find(".//osp:StepSizeHint", NS).get("value"))
+             for c in root.iterfind(".//ssd:Component", NS)}
+    components = []
+    for element in ssd.system.elements:
+        params = {}
+        for binding in element.parameterBindings:
+            for pset in binding.parameterValues:
+                for p in pset.parameters:
+                    params[p.name] = (p.type, p.value)
+        components.append(Component(element.name, element.source, hints[element.name], params))
+    connections = [(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections]
+    return SystemFile(Path(path), components, connections)

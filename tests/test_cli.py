@@ -1,0 +1,86 @@
+"""The acrobike command line, through a subprocess."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestrator.recording import read_csv
+from orchestrator.scenario import scenario_names
+
+ROOT = Path(__file__).resolve().parents[1]
+FIGURES = ["fig4_04", "fig4_07", "fig4_09", "fig4_11", "fig4_14", "fig4_15", "fig4_18a", "fig4_18b", "fig4_23",
+           "fig4_24", "fig4_25", "fig4_26", "fig4_27", "fig4_28", "fig4_29", "fig4_30", "fig4_31", "fig4_32",
+           "fig4_33a", "fig4_33b", "fig4_34", "fig4_35", "fig4_36", "fig4_37", "default"]
+
+
+def acrobike(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "orchestrator", *args], capture_output=True, text=True,
+                          cwd=cwd or ROOT, timeout=300)
+
+
+def test_list_shows_every_thesis_experiment():
+    result = acrobike("list")
+    assert result.returncode == 0, result.stderr
+    listed = {line.split()[0] for line in result.stdout.splitlines()}
+    assert set(FIGURES) <= listed
+    assert listed == set(scenario_names())
+
+
+def test_run_direct_writes_trace_plot_and_summary(tmp_path):
+    result = acrobike("run", "fig4_24", "--direct", "--plot", "--out", str(tmp_path), "--stop-time", "1.0",
+                      "--set", "controller.kp=700", "--set", "plant.theta_b0_deg=30")
+    assert result.returncode == 0, result.stderr
+    assert "theta_b" in result.stdout and "peak |tau|" in result.stdout
+    rows = read_csv(tmp_path / "fig4_24.csv")
+    assert list(rows.dtype.names) == ["time", "theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau", "tau_ref",
+                                      "tau_d", "mode", "at_limit_b", "at_limit_p"]
+    assert rows["time"][-1] == pytest.approx(1.0) and rows["theta_b_deg"][0] == pytest.approx(30.0)
+    assert (tmp_path / "fig4_24.png").stat().st_size > 10000
+
+
+def test_set_deg_alias_changes_the_initial_state(tmp_path):
+    acrobike("run", "fig4_04", "--direct", "--out", str(tmp_path), "--stop-time", "0.01",
+             "--set", "plant.theta_b0_deg=0.3")
+    assert read_csv(tmp_path / "fig4_04.csv")["theta_b_deg"][0] == pytest.approx(0.3)
+
+
+def test_plot_command(tmp_path):
+    acrobike("run", "fig4_04", "--direct", "--out", str(tmp_path), "--stop-time", "0.2")
+    result = acrobike("plot", str(tmp_path / "fig4_04.csv"))
+    assert result.returncode == 0 and (tmp_path / "fig4_04.png").is_file()
+
+
+BAD = [
+    (("run", "fig9_99", "--direct"), "unknown scenario 'fig9_99'"),
+    (("run", "fig4_24", "--direct", "--set", "controller.kq=3"), "unknown parameter controller.kq"),
+    (("run", "fig4_24", "--direct", "--set", "motor.R_a=3"), "unknown instance 'motor'"),
+    (("run", "fig4_24", "--direct", "--set", "plant.m_b=-1"), "m_b must be > 0"),
+    (("run", "fig4_24", "--direct", "--set", "plant.theta_b0_deg=45"), "beyond its limit"),
+    (("run", "fig4_24", "--direct", "--set", "controller.kp"), "instance.name=value"),
+    (("run", "fig4_24", "--direct", "--stop-time", "-1"), "stop_time"),
+    (("plot", "no_such.csv"), "no such file"),
+]
+
+
+@pytest.mark.parametrize("args, message", BAD)
+def test_user_mistakes_give_one_line_and_exit_code_2(args, message, tmp_path):
+    result = acrobike(*args, "--out", str(tmp_path)) if args[0] == "run" else acrobike(*args)
+    assert result.returncode == 2, (result.stdout, result.stderr)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0] and "Traceback" not in result.stderr
+
+
+def test_non_integer_rate_ratio_in_a_scenario_file(tmp_path):
+    text = (ROOT / "orchestrator" / "scenarios" / "fig4_04.toml").read_text()
+    bad = tmp_path / "bad_rates.toml"
+    bad.write_text(text.replace("controller = 0.001", "controller = 0.0015"))
+    result = acrobike("run", str(bad), "--direct", "--out", str(tmp_path))
+    assert result.returncode == 2 and "not an integer multiple" in result.stderr
+
+
+def test_missing_fmus_are_reported(tmp_path):
+    result = acrobike("--fmu-dir", str(tmp_path / "nothing"), "run", "fig4_04", "--out", str(tmp_path))
+    assert result.returncode == 2 and "acrobike build-fmus" in result.stderr
