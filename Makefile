@@ -23,7 +23,7 @@ $(FMU_STAMP): $(STAMP) $(FMU_SOURCES)
 fmus: $(FMU_STAMP)
 
 run: $(STAMP) $(FMU_STAMP)
-	$(VENV)/bin/acrobike run default
+	$(VENV)/bin/acrobike run default --plot --out results
 
 test: $(STAMP) $(FMU_STAMP)
 	$(PY) -m pytest -q
@@ -39,5 +39,5 @@ references: $(STAMP)
 	$(PY) -m orchestrator.references
 
 .PHONY: bench
-bench: $(STAMP)
+bench: $(STAMP) $(FMU_STAMP)
 	$(PY) -m orchestrator.bench
