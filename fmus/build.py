@@ -174,6 +174,10 @@ def build_all(out_dir: Path = DEFAULT_OUT) -> dict[str, Path]:
     out_dir = Path(out_dir)
     if out_dir.exists() and not out_dir.is_dir():
         raise ValueError(f"output {out_dir} exists and is not a directory")
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise RuntimeError(f"cannot create the output directory {out_dir}: {exc.strerror}") from None
     digest = source_hash()
     result = {}
     with tempfile.TemporaryDirectory(prefix="acrobike_fmus_") as tmp:
