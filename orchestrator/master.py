@@ -40,7 +40,9 @@ class CoSimulationError(RuntimeError):
 
 
 class _Instance:
-    """One FMU instance with preallocated value-reference arrays for its inputs and outputs."""
+    """One FMU instance. The loop calls the FMI functions through fmpy's ctypes pointers with
+    preallocated arrays (fmpy's per-call wrapper costs more than the call itself here) and
+    checks the status itself."""
 
     def __init__(self, name: str, fmu_path: Path, step: float, logger=None):
         self.name = name
@@ -51,10 +53,7 @@ class _Instance:
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self.unzipdir,
                              modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
         self.fmu.instantiate(loggingOn=logger is not None, callbacks=logger)
-        self.real_out: list[str] = []
-        self.int_out: list[str] = []
-        self.inputs: list[tuple[str, str, str]] = []  # (input, source instance, source output)
-        self.values: dict[str, float] = {}
+        self.inputs: list[tuple[str, "_Instance | None", str]] = []  # (input, source, source output)
 
     def vr(self, name: str) -> int:
         if name not in self.variables:
@@ -74,34 +73,53 @@ class _Instance:
                 raise CoSimulationError(f"{self.name}.{name}: unsupported parameter type {kind}")
 
     def prepare(self) -> None:
-        """Fix the value references used in the loop into ctypes arrays."""
-        self._in_names = [i for i, _, _ in self.inputs]
-        self._in_vr = (c_uint * len(self.inputs))(*[self.vr(n) for n in self._in_names])
+        """Fix the value references of the inputs into ctypes arrays, and the raw FMI functions."""
+        functions = self.fmu._functions
+        self._do_step = functions["fmi2DoStep"]
+        self._set_real = functions["fmi2SetReal"]
+        self._get_real = functions["fmi2GetReal"]
+        self._get_integer = functions["fmi2GetInteger"]
+        self._in_vr = (c_uint * len(self.inputs))(*[self.vr(n) for n, _, _ in self.inputs])
         self._in_val = (c_double * len(self.inputs))()
-        self._real_vr = (c_uint * len(self.real_out))(*[self.vr(n) for n in self.real_out])
-        self._real_val = (c_double * len(self.real_out))()
-        self._int_vr = (c_uint * len(self.int_out))(*[self.vr(n) for n in self.int_out])
-        self._int_val = (c_int * len(self.int_out))()
+        self._reader = {}
 
-    def read_outputs(self) -> None:
-        f = self.fmu
-        if self.real_out:
-            f.fmi2GetReal(f.component, self._real_vr, len(self.real_out), self._real_val)
-            for i, n in enumerate(self.real_out):
-                self.values[n] = self._real_val[i]
-        if self.int_out:
-            f.fmi2GetInteger(f.component, self._int_vr, len(self.int_out), self._int_val)
-            for i, n in enumerate(self.int_out):
-                self.values[n] = self._int_val[i]
+    def reader(self, names: tuple[str, ...]):
+        """A function returning the current values of these outputs (one FMI call per type)."""
+        key = tuple(names)
+        if key not in self._reader:
+            reals = [n for n in names if self.variables[n].type == "Real"]
+            ints = [n for n in names if self.variables[n].type != "Real"]
+            rvr, rval = (c_uint * len(reals))(*[self.vr(n) for n in reals]), (c_double * len(reals))()
+            ivr, ival = (c_uint * len(ints))(*[self.vr(n) for n in ints]), (c_int * len(ints))()
+            c, get_real, get_integer, order = self.fmu.component, self._get_real, self._get_integer, []
+            for n in names:
+                order.append((rval, reals.index(n)) if n in reals else (ival, ints.index(n)))
 
-    def do_step(self, t: float, instances: dict[str, "_Instance"], extra: dict[str, float]) -> None:
-        f = self.fmu
-        for i, (name, src, out) in enumerate(self.inputs):
-            self._in_val[i] = instances[src].values[out] if src else extra[name]
+            def read():
+                if reals:
+                    self._check(get_real(c, rvr, len(reals), rval), "fmi2GetReal")
+                if ints:
+                    self._check(get_integer(c, ivr, len(ints), ival), "fmi2GetInteger")
+                return [arr[i] for arr, i in order]
+
+            self._reader[key] = read
+        return self._reader[key]
+
+    def _check(self, status: int, function: str) -> None:
+        if status > 1:
+            raise CoSimulationError(f"{self.name}: {function} returned status {status} (see the FMU's log)")
+
+    def do_step(self, t: float, extra: dict[str, float]) -> None:
+        """Pull the inputs from their sources, then step over [t, t + step]."""
+        for i, (name, source, output) in enumerate(self.inputs):
+            self._in_val[i] = source.value(output) if source is not None else extra[name]
+        c = self.fmu.component
         if self.inputs:
-            f.fmi2SetReal(f.component, self._in_vr, len(self.inputs), self._in_val)
-        f.fmi2DoStep(f.component, t, self.step, 1)
-        self.read_outputs()
+            self._check(self._set_real(c, self._in_vr, len(self.inputs), self._in_val), "fmi2SetReal")
+        self._check(self._do_step(c, t, self.step, 1), f"fmi2DoStep(t={t!r}, h={self.step!r})")
+
+    def value(self, name: str) -> float:
+        return self.reader((name,))()[0]
 
     def free(self) -> None:
         try:
@@ -146,20 +164,14 @@ def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3,
             inst.set_start_values(c.parameters)
             instances[c.name] = inst
         for start, out, end, inp in system.connections:
-            instances[end].inputs.append((inp, start, out))
+            instances[end].inputs.append((inp, instances[start], out))
         if "plant" in instances:
-            instances["plant"].inputs.append(("tau_d", "", ""))
-        for name, inst in instances.items():
-            wanted = set(_RECORDED.get(name, ())) | {o for s, o, _, _ in system.connections if s == name}
-            for out in sorted(wanted):
-                kind = inst.variables[out].type
-                (inst.int_out if kind == "Integer" else inst.real_out).append(out)
+            instances["plant"].inputs.append(("tau_d", None, ""))
+        for inst in instances.values():
             inst.prepare()
         for inst in instances.values():
             inst.fmu.enterInitializationMode()
             inst.fmu.exitInitializationMode()
-        for inst in instances.values():
-            inst.read_outputs()
         return _loop(system, instances, ratios, base, n_steps, n_out, disturbance, progress)
     finally:
         for inst in instances.values():
@@ -169,9 +181,9 @@ def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3,
 
 def _loop(system, instances, ratios, base, n_steps, n_out, disturbance, progress) -> np.ndarray:
     rows = np.zeros(n_steps // n_out + 1, dtype=RECORD_DTYPE)
-    plant = instances["plant"].values
-    ctrl = instances["controller"].values
-    motor = instances["motor"].values if "motor" in instances else None
+    read_plant = instances["plant"].reader(_RECORDED["plant"])
+    read_ctrl = instances["controller"].reader(_RECORDED["controller"])
+    read_motor = instances["motor"].reader(_RECORDED["motor"]) if "motor" in instances else None
     order = [instances[c.name] for c in system.components]
     extra = {"tau_d": 0.0}
     progress_every = max(1, n_steps // 100)
@@ -181,14 +193,14 @@ def _loop(system, instances, ratios, base, n_steps, n_out, disturbance, progress
         extra["tau_d"] = disturbance(t)
         for inst in order:
             if inst.name == "plant" and k % n_out == 0:
-                tau = motor["tau"] if motor is not None else ctrl["tau_ref"]
-                rows[r] = (t, math.degrees(plant["theta_b"]), math.degrees(plant["theta_p"]), plant["omega_b"],
-                           plant["omega_p"], tau, ctrl["tau_ref"], extra["tau_d"], ctrl["mode"],
-                           plant["at_limit_b"], plant["at_limit_p"],
-                           motor["i_a"] if motor is not None else 0.0, motor["v_a"] if motor is not None else 0.0)
+                theta_b, theta_p, omega_b, omega_p, at_b, at_p = read_plant()
+                tau_ref, mode = read_ctrl()
+                tau, i_a, v_a = read_motor() if read_motor is not None else (tau_ref, 0.0, 0.0)
+                rows[r] = (t, math.degrees(theta_b), math.degrees(theta_p), omega_b, omega_p, tau, tau_ref,
+                           extra["tau_d"], mode, at_b, at_p, i_a, v_a)
                 r += 1
             if k < n_steps and k % ratios[inst.name] == 0:
-                inst.do_step(t, instances, extra)
+                inst.do_step(t, extra)
         if progress is not None and k % progress_every == 0:
             progress(k / n_steps)
     return rows[:r]
