@@ -24,7 +24,9 @@ SIM_TIME = 10.0
 
 def _libcosim(ssp: Path, stop_time: float) -> float:
     from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
+    log_output_level(CosimLogLevel.ERROR)
     execution = CosimExecution.from_ssp_file(str(ssp))
     start = time.perf_counter()
     execution.simulate_until(target_time=int(round(stop_time * 1e9)))
@@ -40,6 +42,8 @@ def main() -> int:
     scenario.stop_time = SIM_TIME
     scenario.disturbance = Pulse()
     timings = {}
+    import control  # noqa: F401 - imported before timing: the direct run designs its LQR gains with it
+
     start = time.perf_counter()
     simulate_direct(scenario.to_setup())
     timings["direct"] = time.perf_counter() - start
