@@ -42,8 +42,8 @@ def chost(tmp_path_factory):
 
 def test_c_host_gets_the_same_numbers_as_fmpy(chost, fmu_paths, tmp_path):
     path = fmu_paths["BicycleAcrobot"]
-    n, h = 500, 1e-3
-    params = {"theta_b0": 0.2, "theta_p0": -0.4}
+    n, h = 200, 1e-3
+    params = {"theta_b0": 0.0, "theta_p0": 1.0}  # the pendulum reaches its stop; the bicycle keeps moving
     with Fmu(path, "py") as f:
         f.init(params)
         t = 0.0
@@ -64,6 +64,7 @@ def test_c_host_gets_the_same_numbers_as_fmpy(chost, fmu_paths, tmp_path):
     r = subprocess.run(args, env=env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]
     assert tuple(float(v) for v in r.stdout.split()) == expected
+    assert expected[1] == pytest.approx(1.9198621771937625) and abs(expected[2]) > 0.1
 
 
 def test_c_host_needs_the_host_env(chost, fmu_paths, tmp_path):
