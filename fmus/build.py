@@ -62,7 +62,7 @@ def source_hash() -> str:
 
 def project_version() -> str:
     try:
-        return tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+        return tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]["version"]
     except (OSError, KeyError, tomllib.TOMLDecodeError):
         return "0"
 
@@ -100,17 +100,17 @@ def _copy_package(src: Path, dst: Path) -> None:
         rel = f.relative_to(src)
         depth = len(rel.parts)  # 1: directly in the package
         text = _ABS_IMPORT.sub(lambda m: f"{m.group(1)}from {'.' * (depth + 1)}{m.group(2)}{m.group(3)} import ",
-                               f.read_text())
+                               f.read_text(encoding="utf-8"))
         out = dst / rel
         out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(text)
+        out.write_text(text, encoding="utf-8")
 
 
 def _stage(spec, stage: Path, digest: str) -> tuple[Path, Path]:
     """Write the slave script and the private package; return (script, package dir)."""
     pkgdir = stage / f"_acrobike_{spec.name}"
     pkgdir.mkdir(parents=True)
-    (pkgdir / "__init__.py").write_text(f'"""Project code bundled in {spec.name}.fmu."""\n')
+    (pkgdir / "__init__.py").write_text(f'"""Project code bundled in {spec.name}.fmu."""\n', encoding="utf-8")
     for pkg in spec.packages:
         _copy_package(ROOT / pkg, pkgdir / pkg)
     if "controller" in spec.packages:  # python-control is not needed at run time
@@ -118,19 +118,19 @@ def _stage(spec, stage: Path, digest: str) -> tuple[Path, Path]:
     for mod in ("slave.py", f"{spec.model_module}.py"):
         shutil.copy(HERE / "_runtime" / mod, pkgdir / mod)
     for f in sorted(pkgdir.rglob("*.py")):
-        m = _BAD_IMPORT.search(f.read_text())
+        m = _BAD_IMPORT.search(f.read_text(encoding="utf-8"))
         if m:
             raise RuntimeError(f"{spec.name}: bundled {f.relative_to(stage)} still imports {m.group(1)!r}")
     alias = f"_acrobike_{spec.name}_{digest[:12]}"
     module = f"acrobike_{spec.name.lower()}_{digest[:12]}"
     variables = [{k: v[k] for k in ("name", "type", "causality", "variability", "start", "description")}
                  for v in spec.variables]
-    text = string.Template((HERE / "slave_template.py.txt").read_text()).substitute(
+    text = string.Template((HERE / "slave_template.py.txt").read_text(encoding="utf-8")).substitute(
         name=spec.name, description=spec.description, description_repr=repr(spec.description), pkgdir=pkgdir.name,
         alias=alias, model_module=spec.model_module,
         variables=pprint.pformat(tuple(variables), width=110, sort_dicts=False).replace("\n", "\n" + " " * 4))
     script = stage / f"{module}.py"
-    script.write_text(text)
+    script.write_text(text, encoding="utf-8")
     return script, pkgdir
 
 

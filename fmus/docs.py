@@ -125,7 +125,7 @@ def render() -> str:
 
 
 def main() -> int:
-    DOC.write_text(render())
+    DOC.write_text(render(), encoding="utf-8")
     print(DOC)
     return 0
 

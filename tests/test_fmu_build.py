@@ -142,7 +142,7 @@ def test_docs_table_is_current():
     from fmus.docs import render
 
     doc = Path(fmus.build.ROOT) / "docs" / "fmus.md"
-    assert doc.read_text() == render(), "docs/fmus.md is out of date: run python -m fmus.docs"
+    assert doc.read_text(encoding="utf-8") == render(), "docs/fmus.md is out of date: run python -m fmus.docs"
 
 
 @pytest.mark.parametrize("name", FMU_NAMES)
