@@ -94,7 +94,11 @@ def simulate_direct(setup: Setup, progress=None) -> np.ndarray:
     if abs(n_steps * h - setup.stop_time) > 1e-9 * setup.stop_time:
         raise ValueError(f"stop_time {setup.stop_time!r} s is not a whole number of base steps {h!r} s")
 
-    plant = BicyclePlant(setup.plant, setup.limit_model, setup.max_substep)
+    plant_params = setup.plant
+    if setup.motor is not None and setup.motor.reflect_rotor_inertia:
+        # the rotor turns at θ̇b + R·θ̇p: its inertia belongs in the plant's M(θ)
+        plant_params = plant_params.with_(J_rotor=setup.motor.J_rotor, gear_ratio=setup.motor.R)
+    plant = BicyclePlant(plant_params, setup.limit_model, setup.max_substep)
     plant.reset(*setup.x0)
     ctrl = Supervisor(setup.controller, setup.controller_model or setup.plant)
     drive = DCMotorDrive(setup.motor) if setup.motor is not None else None

@@ -73,3 +73,12 @@ def test_recording_rows_and_rates():
 def test_non_integer_rate_ratio_is_refused():
     with pytest.raises(ValueError, match="not an integer multiple"):
         run(ControllerParams(), (0.6, 1.2), stop_time=0.1, rates=Rates(controller=1.5e-4))
+
+
+def test_reflected_rotor_inertia_slows_the_pendulum():
+    """MotorParams.reflect_rotor_inertia puts ½·J_rotor·(θ̇b + R·θ̇p)² into the plant (0.389 kg m² at the joint)."""
+    base = dict(controller=ControllerParams(strategy="lqr"), x0=(d(0.5), d(1.0), 0.0, 0.0), stop_time=0.2)
+    plain = simulate_direct(Setup(motor=MotorParams(), **base))
+    heavy = simulate_direct(Setup(motor=MotorParams(reflect_rotor_inertia=True), **base))
+    # same torque command at first, more than three times the pendulum's inertia: a much slower start
+    assert abs(heavy["omega_p"][10]) < 0.4 * abs(plain["omega_p"][10])
