@@ -17,10 +17,11 @@ from dataclasses import fields
 from typing import Any
 
 from controller import STRATEGIES, U0_MODES, ControllerParams
+from motor import CONTROL_MODES as _MOTOR_MODES
 from motor import MotorParams
 from plant import LIMIT_MODELS, PlantParams
 
-CONTROL_MODES = {"current": 1, "voltage": 2}
+CONTROL_MODES = {name: i + 1 for i, name in enumerate(_MOTOR_MODES)}  # codes as in DCMotorDrive.fmu
 
 _PLANT_FIELDS = [f for f in fields(PlantParams)]
 _MOTOR_FIELDS = [f for f in fields(MotorParams) if f.name not in ("reflect_rotor_inertia",)]

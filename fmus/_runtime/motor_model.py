@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 from .motor import CONTROL_MODES, DCMotorDrive, MotorParams
-from .slave import StepError
+from .slave import option
 
 #: FMU parameter names that are not MotorParams fields, and MotorParams fields the FMU does not expose.
 FMU_ONLY = ("control_mode", "feed_forward")
 NOT_EXPOSED = ("reflect_rotor_inertia",)
 CALCULATED = ("reflected_inertia", "R_a", "phi_m", "k", "K_p", "T_i")
+_MODE_NAMES = {i + 1: m for i, m in enumerate(CONTROL_MODES)}
 _FIELDS = [f.name for f in MotorParams.__dataclass_fields__.values() if f.name not in FMU_ONLY + NOT_EXPOSED]
 _OUTPUTS = {
     "tau": lambda d: d.tau,
@@ -22,11 +23,8 @@ class Model:
     """Drive reset at the omega_p input's value; outputs are the drive's state after a step."""
 
     def __init__(self, v):
-        code = v["control_mode"]
-        if not 1 <= code <= len(CONTROL_MODES):
-            choices = ", ".join(f"{i + 1} {m}" for i, m in enumerate(CONTROL_MODES))
-            raise StepError(f"parameter control_mode must be one of {choices}; got {code!r}")
-        params = MotorParams(**{name: v[name] for name in _FIELDS}, control_mode=CONTROL_MODES[code - 1],
+        control_mode = option(v, "control_mode", _MODE_NAMES)
+        params = MotorParams(**{name: v[name] for name in _FIELDS}, control_mode=control_mode,
                              feed_forward=bool(v["feed_forward"]))
         self.drive = DCMotorDrive(params)
         self.drive.reset(v["omega_p"])

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .plant import LIMIT_MODELS, BicyclePlant, PlantParams
-from .slave import StepError
+from .slave import option
 
 _LIMIT_NAMES = {code: name for name, code in LIMIT_MODELS.items()}
 _FIELDS = [f[0] for f in PlantParams.field_info()]
@@ -22,12 +22,9 @@ class Model:
     """Parameters and initial state from the FMU's values; outputs are the state after a step."""
 
     def __init__(self, v):
-        code = v["limit_model"]
-        if code not in _LIMIT_NAMES:
-            choices = ", ".join(f"{c} {n}" for c, n in sorted(_LIMIT_NAMES.items()))
-            raise StepError(f"parameter limit_model must be one of {choices}; got {code!r}")
+        limit_model = option(v, "limit_model", _LIMIT_NAMES)
         params = PlantParams(**{name: v[name] for name in _FIELDS})
-        self.plant = BicyclePlant(params, _LIMIT_NAMES[code], v["max_substep"])
+        self.plant = BicyclePlant(params, limit_model, v["max_substep"])
         self.plant.reset(v["theta_b0"], v["theta_p0"], v["omega_b0"], v["omega_p0"])
 
     def step(self, t, h, v):

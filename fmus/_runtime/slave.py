@@ -17,6 +17,15 @@ class StepError(Exception):
     """A step or an initialisation that must be refused; the message names the variable and value."""
 
 
+def option(values, name: str, names: dict[int, str]) -> str:
+    """The option name for the Integer parameter ``name``; an unknown code raises StepError."""
+    code = values[name]
+    if code not in names:
+        choices = ", ".join(f"{c} {n}" for c, n in sorted(names.items()))
+        raise StepError(f"parameter {name} must be one of {choices}; got {code!r}")
+    return names[code]
+
+
 class AcrobikeSlave(Fmi2Slave):
     """Co-simulation slave around one stepping model (subclasses set VARIABLES and MODEL).
 

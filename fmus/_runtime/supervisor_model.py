@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from .controller import STRATEGIES, U0_MODES, ControllerParams, Supervisor
 from .plant import PlantParams
-from .slave import StepError
+from .slave import option
 
 #: ControllerParams fields the FMU replaces (options as Integers, K and K_pfl as K_1..K_4 and K_pfl_1..K_pfl_4)
 #: or leaves out (LQR design weights: the gains are parameters, designed at build time).
@@ -17,20 +17,12 @@ _STRATEGY_NAMES = {code: name for name, code in STRATEGIES.items()}
 _U0_NAMES = {code: name for name, code in U0_MODES.items()}
 
 
-def _option(v, name, names):
-    code = v[name]
-    if code not in names:
-        choices = ", ".join(f"{c} {n}" for c, n in sorted(names.items()))
-        raise StepError(f"parameter {name} must be one of {choices}; got {code!r}")
-    return names[code]
-
-
 class Model:
     """Samples (theta_b, theta_p, omega_b, omega_p) at n*sample_period and holds tau_ref."""
 
     def __init__(self, v):
-        strategy = _option(v, "strategy", _STRATEGY_NAMES)
-        u0_mode = _option(v, "u0_mode", _U0_NAMES)
+        strategy = option(v, "strategy", _STRATEGY_NAMES)
+        u0_mode = option(v, "u0_mode", _U0_NAMES)
         params = ControllerParams(strategy=strategy, u0_mode=u0_mode, K=tuple(v[f"K_{i}"] for i in range(1, 5)),
                                   K_pfl=tuple(v[f"K_pfl_{i}"] for i in range(1, 5)),
                                   **{name: v[name] for name in _FIELDS})
