@@ -31,8 +31,8 @@ def _progress_bar(stream=sys.stderr):
     state = {"shown": False}
 
     def update(fraction: float) -> None:
-        if time.monotonic() - start < 1.0 and fraction < 1.0:
-            return
+        if not state["shown"] and time.monotonic() - start < 1.0:
+            return  # short runs stay quiet
         filled = int(40 * fraction)
         stream.write(f"\r[{'#' * filled}{'.' * (40 - filled)}] {100 * fraction:5.1f} %")
         stream.flush()
@@ -154,11 +154,18 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    from fmpy.fmi1 import FMICallException
+
+    from .master import CoSimulationError
+
     try:
         return args.func(args)
     except (UsageError, ValueError) as exc:
         print(f"acrobike: error: {exc}", file=sys.stderr)
         return 2
+    except (CoSimulationError, FMICallException) as exc:
+        print(f"acrobike: the co-simulation stopped: {exc}", file=sys.stderr)
+        return 1
     finally:
         if "fmus" in sys.modules:  # FMUs were loaded: shut their interpreter hooks down cleanly
             sys.modules["fmus"].finalize_pythonfmu_libraries()

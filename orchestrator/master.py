@@ -135,7 +135,8 @@ def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3,
 
     Every communication step must be an integer multiple of the smallest one, and the
     output interval and the stop time integer multiples of that base step (ValueError).
-    fmpy raises on an FMU error status; the message names the call.
+    An FMU call that returns an error status raises CoSimulationError naming the instance,
+    the call and the status; the FMU's own message goes to its logger.
     """
     system = read_system(ssp_path)
     disturbance = disturbance or Pulse()
