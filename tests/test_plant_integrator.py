@@ -9,7 +9,11 @@ from scipy.integrate import solve_ivp
 from plant import Acrobot, BicyclePlant, PlantParams
 from plant.limits import LIMIT_LAWS
 
-DEBUG = False
+#: fixed step (0.1 ms) vs solve_ivp (rtol = atol = 1e-12, events located): crossings are located
+#: inside the sub-step (errors ~1e-11 rad); a release is decided at sub-step starts, up to 0.1 ms
+#: late, which costs up to 4e-6 rad on the thesis model's release from the pendulum limit.
+TOL_ANGLE = 1e-5  # rad
+TOL_RATE = 5e-5  # rad/s
 LIM = (PlantParams().theta_b_lim, PlantParams().theta_p_lim)
 
 
@@ -86,8 +90,8 @@ def reference(limit_model, x0, tau, T):
                 ev.direction = side if not at[j] else -1
                 events.append((ev, j, side))
         sol = solve_ivp(f, (t, T), x, rtol=1e-12, atol=1e-12, events=[e for e, _, _ in events], dense_output=True)
-        ts.append(sol.t)
-        xs.append(sol.y.T)
+        ts.append(sol.t[-1])
+        xs.append(sol.sol)
         if sol.status != 1:
             break
         hits = [(sol.t_events[i][0], j, side) for i, (_, j, side) in enumerate(events) if len(sol.t_events[i])]
@@ -102,28 +106,30 @@ def reference(limit_model, x0, tau, T):
             at[j] = side
             if at[1 - j] and x[3 - j] != 0.0:
                 at[1 - j] = 0
-        print("event", t, j, side, at, x[2:]) if DEBUG else None
         t += 1e-13
-    return np.concatenate(ts), np.concatenate(xs)
+    ends, pieces = np.array(ts), xs
+
+    def x_at(times):
+        """The reference state at the given times, from each segment's dense output."""
+        k = np.minimum(np.searchsorted(ends, times), len(pieces) - 1)
+        return np.array([pieces[i](s) for i, s in zip(k, times)])
+
+    return x_at
 
 
 @pytest.mark.parametrize("limit_model", ["thesis", "contact"])
 @pytest.mark.parametrize("x0, tau", [((0.01, 0.0, 0.0, 0.0), 0.0), ((LIM[0], LIM[1], 0.0, 0.0), -20.0),
                                      ((0.2, -0.5, 0.0, 2.0), 3.0)])
 def test_fixed_step_agrees_with_solve_ivp_with_events(limit_model, x0, tau):
-    """Tolerance: 2e-6 rad on the angles, 2e-4 rad/s on the rates, over 2 s (impacts included)."""
+    """Tolerance over 2 s, impacts and releases included, every millisecond: TOL_ANGLE, TOL_RATE."""
     T = 2.0
-    t_ref, x_ref = reference(limit_model, x0, tau, T)
+    x_ref = reference(limit_model, x0, tau, T)
     plant = BicyclePlant(limit_model=limit_model)
     plant.reset(*x0)
     x_fix = run(plant, 1e-4, T, tau=tau, every=1e-3)
-    t_fix = np.arange(1, len(x_fix) + 1) * 1e-3
-    for j, tol in ((0, 2e-6), (1, 2e-6), (2, 2e-4), (3, 2e-4)):
-        ref = np.interp(t_fix, t_ref, x_ref[:, j])
-        # the reference is sampled at solver points; compare away from the impacts' instants
-        err = np.abs(x_fix[:, j] - ref)
-        assert np.median(err) < tol, (limit_model, j, np.median(err))
-    np.testing.assert_allclose(plant.x, x_ref[-1], atol=1e-5)
+    ref = x_ref(np.arange(1, len(x_fix) + 1) * 1e-3)
+    assert np.abs(x_fix[:, :2] - ref[:, :2]).max() < TOL_ANGLE, limit_model
+    assert np.abs(x_fix[:, 2:] - ref[:, 2:]).max() < TOL_RATE, limit_model
 
 
 @pytest.mark.parametrize("limit_model", ["thesis", "contact"])
