@@ -4,7 +4,7 @@ Two models, selected by name:
 
 ``thesis`` (default) — Figure 3.5's integrators with limitation, Sec. 3.6. When a link reaches
     its limit its velocity integrator is reset to zero, and while it sits there its
-    acceleration into the limit is grounded (held at zero). The *other* link keeps the free
+    acceleration is grounded (held at zero). The *other* link keeps the free
     dynamics M⁻¹([τd, τ] − Cθ̇ − G), as if the limited link were still free to accelerate;
     actuator torque into the pendulum's limit is blocked (τ := 0 when it pushes into it);
     the link leaves its limit as soon as its free acceleration (with the torque acting)
