@@ -84,3 +84,12 @@ def test_non_integer_rate_ratio_in_a_scenario_file(tmp_path):
 def test_missing_fmus_are_reported(tmp_path):
     result = acrobike("--fmu-dir", str(tmp_path / "nothing"), "run", "fig4_04", "--out", str(tmp_path))
     assert result.returncode == 2 and "acrobike build-fmus" in result.stderr
+
+
+def test_validate_and_host_env(fmu_dir):
+    result = acrobike("--fmu-dir", str(fmu_dir), "validate")
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.count(": valid") == 3
+    env = acrobike("host-env")
+    lines = env.stdout.splitlines()
+    assert env.returncode == 0 and lines[0].startswith("LD_PRELOAD=") and lines[1].startswith("PYTHONPATH=")
