@@ -93,3 +93,16 @@ def test_validate_and_host_env(fmu_dir):
     env = acrobike("host-env")
     lines = env.stdout.splitlines()
     assert env.returncode == 0 and lines[0].startswith("LD_PRELOAD=") and lines[1].startswith("PYTHONPATH=")
+
+
+@pytest.mark.parametrize("instance, fmu", [("plant", "BicycleAcrobot"), ("motor", "DCMotorDrive"),
+                                           ("controller", "Supervisor")])
+def test_set_addresses_exactly_the_fmu_parameters(instance, fmu, fmu_dir):
+    """--set and scenario files accept the FMU's parameter names, no more, no fewer."""
+    from fmpy import read_model_description
+
+    from orchestrator.parameters import parameter_table
+
+    md = read_model_description(str(fmu_dir / f"{fmu}.fmu"))
+    fmu_names = {v.name for v in md.modelVariables if v.causality == "parameter"}
+    assert set(parameter_table(instance)) == fmu_names
