@@ -7,6 +7,8 @@ from dataclasses import dataclass, field, fields, replace
 from typing import Any, Mapping
 
 STRATEGIES = {"lqr": 1, "lai": 2, "kobayashi": 3, "pfl_pd": 4, "pfl_lqr": 5}
+#: The plant parameters the control laws use: the controller's model of the plant.
+PLANT_MODEL_FIELDS = ("m_b", "m_p", "r_b", "r_p", "l", "I_b", "I_p", "g", "J_rotor", "gear_ratio")
 U0_MODES = {"zero": 0, "sat": 1, "atan": 2}
 
 

@@ -12,7 +12,8 @@ import inspect
 import re
 from dataclasses import dataclass, field, fields
 
-from controller import MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, STRATEGIES, U0_MODES, ControllerParams, Supervisor
+from controller import (MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, PLANT_MODEL_FIELDS, STRATEGIES, U0_MODES,
+                        ControllerParams, Supervisor)
 from motor import CONTROL_MODES, DCMotorDrive, MotorParams
 from plant import LIMIT_MODELS, BicyclePlant, PlantParams
 
@@ -183,9 +184,8 @@ def supervisor_spec() -> FmuSpec:
                   max=max(U0_MODES.values()))
             continue
         s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit), _param_text(description, source))
-    model_fields = ("m_b", "m_p", "r_b", "r_p", "l", "I_b", "I_p", "g", "J_rotor", "gear_ratio")
     for name, default, unit, description, source in PlantParams.field_info():
-        if name in model_fields:
+        if name in PLANT_MODEL_FIELDS:
             s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit),
                   f"controller's plant model: {_param_text(description, source)}")
     s.output_dependencies = {n: [] for n in s.names("output")}

@@ -16,6 +16,7 @@ import math
 from dataclasses import fields
 from typing import Any
 
+from controller import PLANT_MODEL_FIELDS as MODEL_FIELDS
 from controller import STRATEGIES, U0_MODES, ControllerParams
 from motor import CONTROL_MODES as _MOTOR_MODES
 from motor import MotorParams
@@ -27,8 +28,6 @@ _PLANT_FIELDS = [f for f in fields(PlantParams)]
 _MOTOR_FIELDS = [f for f in fields(MotorParams) if f.name not in ("reflect_rotor_inertia",)]
 #: the FMU gets the gains as parameters K_1..K_4, K_pfl_1..K_pfl_4 instead of the design weights
 _CTRL_FIELDS = [f for f in fields(ControllerParams) if f.name not in ("K", "K_pfl", "lqr_q", "lqr_r", "pfl_lqr_q", "pfl_lqr_r")]
-#: the controller's model of the plant: the fields that enter the control laws
-MODEL_FIELDS = ("m_b", "m_p", "r_b", "r_p", "l", "I_b", "I_p", "g", "J_rotor", "gear_ratio")
 
 PLANT_EXTRA = {
     "limit_model": (1, "", "angular limit model: 0 none, 1 thesis, 2 contact"),

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .controller import STRATEGIES, U0_MODES, ControllerParams, Supervisor
+from .controller import PLANT_MODEL_FIELDS, STRATEGIES, U0_MODES, ControllerParams, Supervisor
 from .plant import PlantParams
 from .slave import option
 
@@ -10,8 +10,6 @@ from .slave import option
 #: or leaves out (LQR design weights: the gains are parameters, designed at build time).
 REPLACED = ("strategy", "u0_mode", "K", "K_pfl")
 DESIGN_ONLY = ("lqr_q", "lqr_r", "pfl_lqr_q", "pfl_lqr_r")
-#: PlantParams fields of the controller's plant model (the limits do not enter the control laws).
-MODEL_FIELDS = ("m_b", "m_p", "r_b", "r_p", "l", "I_b", "I_p", "g", "J_rotor", "gear_ratio")
 _FIELDS = [f[0] for f in ControllerParams.field_info() if f[0] not in REPLACED + DESIGN_ONLY]
 _STRATEGY_NAMES = {code: name for name, code in STRATEGIES.items()}
 _U0_NAMES = {code: name for name, code in U0_MODES.items()}
@@ -26,7 +24,7 @@ class Model:
         params = ControllerParams(strategy=strategy, u0_mode=u0_mode, K=tuple(v[f"K_{i}"] for i in range(1, 5)),
                                   K_pfl=tuple(v[f"K_pfl_{i}"] for i in range(1, 5)),
                                   **{name: v[name] for name in _FIELDS})
-        model = PlantParams().with_(**{name: v[name] for name in MODEL_FIELDS})
+        model = PlantParams().with_(**{name: v[name] for name in PLANT_MODEL_FIELDS})
         self.sup = Supervisor(params, model)
 
     def step(self, t, h, v):
