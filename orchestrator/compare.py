@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from controller import MODE_BALANCE
+
 ANGLES = ("theta_b_deg", "theta_p_deg")
 
 
@@ -34,7 +36,7 @@ def outcome_problems(rows: np.ndarray, regression: dict) -> list[str]:
         if abs(final - regression["final_theta_b_deg"]) > 0.5:
             problems.append(f"final theta_b {final:.3f} deg, expected {regression['final_theta_b_deg']} ± 0.5 deg")
     if "lqr_engaged" in regression:
-        engaged = bool(np.any(rows["mode"] == 3))
+        engaged = bool(np.any(rows["mode"] == MODE_BALANCE))
         if engaged != regression["lqr_engaged"]:
             problems.append(f"LQR engaged: {engaged}, expected {regression['lqr_engaged']}")
     return problems

@@ -40,6 +40,16 @@ RECORD_DTYPE = np.dtype(
 )
 
 
+def base_steps(duration: float, base: float, what: str) -> int:
+    """``duration`` as a whole number (≥ 1) of base steps; anything else raises ValueError naming ``what``."""
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise ValueError(f"{what} must be > 0 s, got {duration!r}")
+    n = round(duration / base)
+    if n < 1 or abs(n * base - duration) > 1e-9 * duration:
+        raise ValueError(f"{what} {duration!r} s is not an integer multiple of the base step {base!r} s")
+    return n
+
+
 @dataclass(frozen=True)
 class Rates:
     """Communication steps of the blocks, s; each an integer multiple of ``base``."""
@@ -55,13 +65,7 @@ class Rates:
 
     def ratio(self, name: str) -> int:
         """The block's step as a whole number of base steps; a non-integer ratio raises ValueError."""
-        step = getattr(self, name)
-        if not (math.isfinite(step) and step > 0.0):
-            raise ValueError(f"{name} step must be > 0 s, got {step!r}")
-        n = round(step / self.base)
-        if n < 1 or abs(n * self.base - step) > 1e-9 * step:
-            raise ValueError(f"{name} step {step!r} s is not an integer multiple of the base step {self.base!r} s")
-        return n
+        return base_steps(getattr(self, name), self.base, f"{name} step")
 
 
 @dataclass
@@ -88,11 +92,7 @@ def simulate_direct(setup: Setup, progress=None) -> np.ndarray:
     rates = setup.rates
     h = rates.base
     n_plant, n_motor, n_ctrl, n_out = (rates.ratio(k) for k in ("plant", "motor", "controller", "output"))
-    if not (math.isfinite(setup.stop_time) and setup.stop_time > 0.0):
-        raise ValueError(f"stop_time must be > 0 s, got {setup.stop_time!r}")
-    n_steps = round(setup.stop_time / h)
-    if abs(n_steps * h - setup.stop_time) > 1e-9 * setup.stop_time:
-        raise ValueError(f"stop_time {setup.stop_time!r} s is not a whole number of base steps {h!r} s")
+    n_steps = base_steps(setup.stop_time, h, "stop_time")
 
     plant_params = setup.plant
     if setup.motor is not None and setup.motor.reflect_rotor_inertia:

@@ -24,7 +24,7 @@ import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-from .direct import RECORD_DTYPE
+from .direct import RECORD_DTYPE, base_steps
 from .disturbance import Pulse
 from .ssp import read_system
 
@@ -141,18 +141,9 @@ def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3,
     system = read_system(ssp_path)
     disturbance = disturbance or Pulse()
     base = min(c.step for c in system.components)
-    ratios = {}
-    for c in system.components:
-        n = round(c.step / base)
-        if n < 1 or abs(n * base - c.step) > 1e-9 * c.step:
-            raise ValueError(f"{c.name} step {c.step!r} s is not an integer multiple of the base step {base!r} s")
-        ratios[c.name] = n
-    n_out = round(output_interval / base)
-    if n_out < 1 or abs(n_out * base - output_interval) > 1e-9 * output_interval:
-        raise ValueError(f"output interval {output_interval!r} s is not a multiple of the base step {base!r} s")
-    n_steps = round(stop_time / base)
-    if not (stop_time > 0.0) or abs(n_steps * base - stop_time) > 1e-9 * stop_time:
-        raise ValueError(f"stop_time {stop_time!r} s is not a positive whole number of base steps {base!r} s")
+    ratios = {c.name: base_steps(c.step, base, f"{c.name} step") for c in system.components}
+    n_out = base_steps(output_interval, base, "output interval")
+    n_steps = base_steps(stop_time, base, "stop_time")
 
     workdir = Path(tempfile.mkdtemp(prefix="acrobike-ssp-"))
     instances: dict[str, _Instance] = {}

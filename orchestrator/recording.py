@@ -7,9 +7,6 @@ from pathlib import Path
 import numpy as np
 
 MOTOR_COLUMNS = ("i_a", "v_a")
-UNITS = {"time": "s", "theta_b_deg": "deg", "theta_p_deg": "deg", "omega_b": "rad/s", "omega_p": "rad/s",
-         "tau": "N m on the pendulum", "tau_ref": "N m", "tau_d": "N m on the bicycle", "mode": "1 swing-up, 2 Lai law 2, 3 LQR",
-         "at_limit_b": "-1/0/+1", "at_limit_p": "-1/0/+1", "i_a": "A", "v_a": "V"}
 
 
 def columns(rows: np.ndarray, with_motor: bool) -> list[str]:

@@ -11,13 +11,12 @@ the reference trace checks).
 from __future__ import annotations
 
 import copy
-import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .direct import Rates, Setup
+from .direct import Rates, Setup, base_steps
 from .disturbance import Pulse
 from .parameters import controller_from, motor_from, parameter_table, plant_from, resolve_name
 
@@ -67,8 +66,7 @@ class Scenario:
         self.to_setup()
         for block in ("plant", "motor", "controller", "output"):
             self.rates.ratio(block)
-        if not (math.isfinite(self.stop_time) and self.stop_time > 0.0):
-            raise ValueError(f"stop_time must be > 0 s, got {self.stop_time!r}")
+        base_steps(self.stop_time, self.rates.base, "stop_time")
 
     def fmu_parameters(self, instance: str) -> dict[str, Any]:
         """Start values for one FMU instance; the controller also gets the plant's physics."""

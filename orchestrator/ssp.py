@@ -7,7 +7,6 @@ osp:StepSizeHint annotations, so libcosim runs the same system from the same fil
 
 from __future__ import annotations
 
-import copy
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,7 +21,6 @@ NS = {
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
     "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
 }
-FMU_NAMES = {"controller": "Supervisor", "motor": "DCMotorDrive", "plant": "BicycleAcrobot"}
 
 
 @dataclass

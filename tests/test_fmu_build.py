@@ -5,7 +5,6 @@ from __future__ import annotations
 import hashlib
 import math
 import json
-import shutil
 import subprocess
 import sys
 import textwrap
