@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 
 FMU_DIR := build/fmus
 FMU_STAMP := $(FMU_DIR)/.built
-FMU_SOURCES := $(shell find fmus plant motor controller -name '*.py' -o -name '*.txt' 2>/dev/null)
+FMU_SOURCES := $(shell find fmus plant motor controller -name '*.py' -o -name '*.txt' -o -name '*.c' 2>/dev/null)
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 from plant import Acrobot, PlantParams
@@ -17,9 +18,14 @@ MODE_SWING_UP_2 = 2
 MODE_BALANCE = 3
 
 _SAMPLE_TOL = 1e-9
+#: The most samples one ``do_step`` may take: no call runs unbounded.
+MAX_SAMPLES_PER_STEP = 100_000
 
 
-def _gains(K) -> tuple[float, float, float, float]:
+@functools.lru_cache(maxsize=256)
+def _designed(model_params: PlantParams, design: str, q: float, r: float) -> tuple[float, float, float, float]:
+    """The LQR gain of ``design`` (upright or pfl) for a plant model, designed once per process."""
+    K = (upright_lqr if design == "upright" else pfl_lqr)(Acrobot(model_params), q, r)[0]
     return tuple(float(k) for k in K.ravel())
 
 
@@ -28,9 +34,11 @@ class Supervisor:
 
     Balance/swing-up switching follows the listing ``hysteresis``: LQR engages when
     |θb| ≤ roa_b and |θp| ≤ roa_p, and stays engaged while |θb| ≤ β1 and |θp| ≤ β2
-    (angles wrapped to (−π, π]). Strategy ``lqr`` and ``pfl_lqr`` balance all the time.
+    (angles wrapped to (−π, π]); with ``balance`` off it never engages. Strategy ``lqr`` and
+    ``pfl_lqr`` balance all the time.
 
-    The LQR gains are designed from the model (python-control) unless the parameters give them.
+    The LQR gains are designed from the model (scipy's Riccati solver, designs cached per
+    process) unless the parameters give them.
 
     Parameters
     ----------
@@ -43,8 +51,9 @@ class Supervisor:
         self.params = params if params is not None else ControllerParams()
         self.model = Acrobot(model_params if model_params is not None else PlantParams())
         c = self.params
-        self.K = c.K if c.K is not None else _gains(upright_lqr(self.model, c.lqr_q, c.lqr_r)[0])
-        self.K_pfl = c.K_pfl if c.K_pfl is not None else _gains(pfl_lqr(self.model, c.pfl_lqr_q, c.pfl_lqr_r)[0])
+        p = self.model.params
+        self.K = c.K if c.K is not None else _designed(p, "upright", c.lqr_q, c.lqr_r)
+        self.K_pfl = c.K_pfl if c.K_pfl is not None else _designed(p, "pfl", c.pfl_lqr_q, c.pfl_lqr_r)
         self.reset()
 
     def reset(self) -> None:
@@ -56,23 +65,27 @@ class Supervisor:
 
     # ----- sampling -----------------------------------------------------------------
     def do_step(self, t: float, h: float, x) -> float:
-        """Advance over [t, t+h) with the inputs x held; samples at each n·T inside the step's start.
+        """Advance over [t, t+h) with the inputs x held: sample at every instant n·T in it.
 
-        The step must not be longer than the sample period (the held inputs would be stale
-        at later sample instants). Returns the held τ_ref. [N m]
+        Any step length works: a step shorter than T samples at most once, a longer one at each
+        sample instant it spans, all with the same held x (a host that steps at its output
+        interval). The output is the τ_ref of the last sample, held. At most
+        ``MAX_SAMPLES_PER_STEP`` samples per step (ValueError). Returns τ_ref. [N m]
         """
         T = self.params.sample_period
         if not (math.isfinite(h) and h > 0.0):
             raise ValueError(f"step size h must be > 0 s, got {h!r}")
-        if h > T * (1.0 + _SAMPLE_TOL):
-            raise ValueError(f"communication step {h!r} s is longer than the controller sample period {T!r} s")
         for i, v in enumerate(x):
             if not math.isfinite(v):
                 raise ValueError(f"input {('theta_b', 'theta_p', 'omega_b', 'omega_p')[i]} must be finite, got {v!r}")
-        t_sample = self._n_next * T
-        if t_sample <= t + T * _SAMPLE_TOL:
-            self.sample(t_sample, x)
-            self._n_next = math.floor(t / T + _SAMPLE_TOL) + 1
+        n_first = max(self._n_next, math.ceil(t / T - _SAMPLE_TOL))  # first sample instant at or after t
+        n_end = math.ceil((t + h) / T - _SAMPLE_TOL)  # first sample instant at or after t + h
+        if n_end - n_first > MAX_SAMPLES_PER_STEP:
+            raise ValueError(f"a step of {h!r} s spans {n_end - n_first} samples of {T!r} s; "
+                             f"at most {MAX_SAMPLES_PER_STEP} are allowed per step")
+        for n in range(n_first, n_end):
+            self.sample(n * T, x)
+        self._n_next = max(self._n_next, n_end)
         return self.tau_ref
 
     def sample(self, t: float, x) -> float:
@@ -98,7 +111,7 @@ class Supervisor:
                 mode, tau = MODE_SWING_UP_1, laws.pfl_pd_law(self.model, x, c)
         if mode == MODE_BALANCE and math.isnan(self.lqr_first_time):
             self.lqr_first_time = t
-        if c.tau_max > 0.0:
+        if c.limit_torque:
             tau = max(-c.tau_max, min(c.tau_max, tau))
         if not math.isfinite(tau):
             raise ValueError(f"control law {s!r} gave a non-finite torque {tau!r} at state {tuple(x)!r}")
@@ -109,6 +122,8 @@ class Supervisor:
     def _lqr_on(self, x) -> bool:
         """The listing 'hysteresis': in the region of attraction, or engaged and inside the workspace."""
         c = self.params
+        if not c.balance:
+            return False
         tb, tp = abs(laws.wrap_angle(x[0])), abs(laws.wrap_angle(x[1]))
         if tb <= c.roa_b and tp <= c.roa_p:
             return True

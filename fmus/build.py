@@ -30,17 +30,21 @@ def source_files() -> list[Path]:
     """The files whose content determines the FMUs."""
     files = []
     for d in _SOURCE_DIRS:
-        files += [p for p in (ROOT / d).rglob("*") if p.is_file() and p.suffix in (".py", ".txt")
+        files += [p for p in (ROOT / d).rglob("*") if p.is_file() and p.suffix in (".py", ".txt", ".c")
                   and "__pycache__" not in p.parts]
     return sorted(files)
 
 
 def _versions() -> str:
-    """Versions of what the build's output depends on (start values are computed with them)."""
+    """Versions of what the build's output depends on: the Python and C compiler the export library
+    is compiled with, and the packages start values are computed with."""
     from importlib.metadata import PackageNotFoundError, version
 
-    out = [f"acrobike {project_version()}"]
-    for dist in ("pythonfmu", "numpy", "scipy", "control"):
+    from .library import compiler_version
+
+    out = [f"acrobike {project_version()}", f"python {sys.version_info.major}.{sys.version_info.minor}",
+           compiler_version()]
+    for dist in ("pythonfmu", "numpy", "scipy"):
         try:
             out.append(f"{dist} {version(dist)}")
         except PackageNotFoundError:
@@ -113,8 +117,6 @@ def _stage(spec, stage: Path, digest: str) -> tuple[Path, Path]:
     (pkgdir / "__init__.py").write_text(f'"""Project code bundled in {spec.name}.fmu."""\n', encoding="utf-8")
     for pkg in spec.packages:
         _copy_package(ROOT / pkg, pkgdir / pkg)
-    if "controller" in spec.packages:  # python-control is not needed at run time
-        shutil.copy(HERE / "_runtime" / "lqr.py", pkgdir / "controller" / "lqr.py")
     for mod in ("slave.py", f"{spec.model_module}.py"):
         shutil.copy(HERE / "_runtime" / mod, pkgdir / mod)
     for f in sorted(pkgdir.rglob("*.py")):
@@ -123,8 +125,8 @@ def _stage(spec, stage: Path, digest: str) -> tuple[Path, Path]:
             raise RuntimeError(f"{spec.name}: bundled {f.relative_to(stage)} still imports {m.group(1)!r}")
     alias = f"_acrobike_{spec.name}_{digest[:12]}"
     module = f"acrobike_{spec.name.lower()}_{digest[:12]}"
-    variables = [{k: v[k] for k in ("name", "type", "causality", "variability", "start", "description")}
-                 for v in spec.variables]
+    variables = [{k: v[k] for k in ("name", "type", "causality", "variability", "start", "description", "min", "max")
+                  if k in v} for v in spec.variables]
     text = string.Template((HERE / "slave_template.py.txt").read_text(encoding="utf-8")).substitute(
         name=spec.name, description=spec.description, description_repr=repr(spec.description), pkgdir=pkgdir.name,
         alias=alias, model_module=spec.model_module,
@@ -134,7 +136,7 @@ def _stage(spec, stage: Path, digest: str) -> tuple[Path, Path]:
     return script, pkgdir
 
 
-def _build_one(spec, out_dir: Path, work: Path, digest: str) -> Path:
+def _build_one(spec, out_dir: Path, work: Path, digest: str, library: bytes) -> Path:
     import pythonfmu
     from pythonfmu.builder import FmuBuilder
 
@@ -154,13 +156,13 @@ def _build_one(spec, out_dir: Path, work: Path, digest: str) -> Path:
             sys.path.remove(str(script.parent))
         for key in [k for k in sys.modules if k == script.stem or k == alias or k.startswith(alias + ".")]:
             del sys.modules[key]
-    with zipfile.ZipFile(fmu) as z:
-        if f"binaries/linux64/{spec.name}.so" not in z.namelist():
-            raise RuntimeError(f"{fmu}: binaries/linux64/{spec.name}.so is missing")
     info = {"fmu": spec.name, "source_sha256": digest, "built_with": _versions(), "private_package": alias,
             "slave_module": script.stem}
+    # the project's export library replaces pythonfmu's binaries (docs/fmus.md, "The export library")
     rezip_fmu(fmu, lambda md: complete_model_description(md, spec, version=project_version()),
-              extra={BUILD_INFO: (json.dumps(info, indent=1, sort_keys=True) + "\n").encode()})
+              extra={BUILD_INFO: (json.dumps(info, indent=1, sort_keys=True) + "\n").encode(),
+                     f"binaries/linux64/{spec.name}.so": library},
+              keep=lambda name: not name.startswith("binaries/"))
     out_dir.mkdir(parents=True, exist_ok=True)
     target = out_dir / f"{spec.name}.fmu"
     shutil.move(str(fmu), target)
@@ -178,11 +180,14 @@ def build_all(out_dir: Path = DEFAULT_OUT) -> dict[str, Path]:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise RuntimeError(f"cannot create the output directory {out_dir}: {exc.strerror}") from None
+    from .library import compile_library
+
     digest = source_hash()
     result = {}
     with tempfile.TemporaryDirectory(prefix="acrobike_fmus_") as tmp:
+        library = compile_library(Path(tmp) / "fmi2_slave.so").read_bytes()
         for name, spec in all_specs().items():
-            result[name] = _build_one(spec, out_dir, Path(tmp), digest)
+            result[name] = _build_one(spec, out_dir, Path(tmp), digest, library)
     return result
 
 

@@ -12,9 +12,12 @@ _USAGE = """\
 ## Using the FMUs in other tools
 
 Build them with `acrobike build-fmus [--out DIR]` or `make fmus` (default `build/fmus/`). They are
-FMI 2.0 co-simulation FMUs made with pythonfmu 0.7: the binary starts or joins a Python
-interpreter, which must be a Python 3.11 with numpy and scipy (hence `needsExecutionTool="true"`).
-They were tested on Linux x86-64; the win64 binary that pythonfmu adds is untested.
+FMI 2.0 co-simulation FMUs: pythonfmu 0.7 builds them (its `Fmi2Slave`, variables and model
+description), and this project's export library (see below) is their binary. The binary runs the
+slave in the host's Python interpreter, or starts one if the host has none; that Python must be
+the 3.11 the library was compiled against, with numpy and scipy (hence `needsExecutionTool="true"`).
+pythonfmu itself need not be installed: each FMU carries its runtime modules. Linux x86-64 only
+(`binaries/linux64`).
 
 **Connecting them.** The thesis's closed loop is
 
@@ -25,32 +28,73 @@ They were tested on Linux x86-64; the win64 binary that pythonfmu adds is untest
 | `BicycleAcrobot.omega_p` | `DCMotorDrive.omega_p` |
 | `BicycleAcrobot.theta_b`, `theta_p`, `omega_b`, `omega_p` | the `Supervisor` inputs of the same names |
 
-with communication steps of 0.1 ms for the plant and the drive and 1 ms (`sample_period`) or an
-integer fraction of it for the supervisor. No output depends directly on an input, so any
-coupling order works; each output is the FMU's value after its last doStep (the supervisor's:
-the torque sampled at the start of that step). To model the motor's rotor in the plant, set the
-plant's `J_rotor` to the drive's `J_rotor` and the plant's `gear_ratio` to the drive's `R`
-(`reflected_inertia` = J_rotor·R² shows the size of the effect).
+No output depends directly on an input, so any coupling order works; each output is the FMU's
+value after its last doStep. The Supervisor designs its LQR gains at exitInitializationMode from
+its own plant-model parameters (`m_b` … `gear_ratio`, the plant's names: give it the plant's
+values) with scipy's Riccati solver, unless `design_K` / `design_K_pfl` are false; `K_active_i`
+and `K_pfl_active_i` show the gains in use. "No LQR hand-over" is `balance = false`, a torque
+limit is `limit_torque = true` with `tau_max`. To model the motor's rotor in the plant, set the
+plant's `J_rotor` to the drive's `J_rotor` and its `gear_ratio` to the drive's `R`.
 
-**Errors.** A bad input or step (NaN or infinite input, step size ≤ 0, a step that does not start
-at the FMU's current time, a supervisor step longer than `sample_period`, a drive step that is no
-integer multiple or fraction of `T_s`) makes doStep return fmi2Discard and leaves the FMU at its
-state before the step. Bad parameters (a negative mass, a zero limit, an unknown option code) are
-reported at exitInitializationMode; every doStep is then refused with fmi2Discard and the Real
-outputs read NaN. The message names the variable and its value; it reaches the host only when
-the instance was created with `loggingOn = fmi2True` (or after `fmi2SetDebugLogging`).
-FMU state get/set and serialisation carry the whole internal state.
+**Communication steps.** `canHandleVariableCommunicationStepSize` is true, and each step may differ:
 
-**Python hosts** (fmpy, libcosimpy, …) need numpy and scipy in the host's interpreter. The
-pythonfmu binaries can crash a Python process at exit (pythonfmu issue #229); after freeing every
-instance, call
+| FMU | step h |
+|---|---|
+| BicycleAcrobot | any h > 0: ceil(h/max_substep) RK4 sub-steps, at most 100000 per doStep |
+| DCMotorDrive | an integer multiple (at most 100000) or an integer fraction of `T_s`; any other h is refused with fmi2Discard |
+| Supervisor | any h > 0: it samples at every instant n·sample_period in [t, t+h), at most 100000, with the inputs held over the step, and holds the last sample's torque |
 
-```python
-from fmus import finalize_pythonfmu_libraries
-finalize_pythonfmu_libraries()   # or end the process with os._exit(status)
-```
+So `fmpy.simulate_fmu` with its defaults (an output interval of 64·stepSize here) runs each FMU to
+its DefaultExperiment stop time.
 
-With fmpy, for example:
+**Calling sequence.** The FMI 2.0 co-simulation state machine is enforced: instantiated →
+(setupExperiment, enterInitializationMode) → initialization mode → (exitInitializationMode) →
+step mode → (terminate) → terminated; fmi2Reset returns to instantiated from any state. A call
+outside its states returns fmi2Error and logs "fmi2DoStep is not allowed in terminated (FMI 2.0
+state machine)". Parameters (all `fixed`) may be set while instantiated or in initialization
+mode, inputs until terminate; get calls work in every state. fmi2GetFMUstate/fmi2SetFMUstate
+work once initialised (step mode, terminated).
+
+**What a refusal returns and logs.** The message names the variable, its value reference and the
+value.
+
+| case | status | logged (example) |
+|---|---|---|
+| unknown value reference | fmi2Error | `fmi2GetReal: value reference 999 does not exist in BicycleAcrobot (valid: 0..28)` |
+| wrong type | fmi2Error | `fmi2GetReal: value reference 6 (at_limit_b) is Integer, not Real: use fmi2Get/SetInteger` |
+| setting an output or calculated parameter | fmi2Error | `fmi2SetReal: value reference 2 (theta_b) is an output and cannot be set` |
+| a fixed parameter after exitInitializationMode | fmi2Error | `fmi2SetReal: value reference 10 (m_p) is a fixed parameter: set it before fmi2ExitInitializationMode` |
+| a parameter outside its declared min/max | fmi2Error, value not taken | `fmi2SetReal: value reference 24 (max_substep) = 1e-300 is outside its bounds [1e-07, 0.1]` |
+| parameters that do not fit together | fmi2Error from exitInitializationMode; the FMU stays in initialization mode, so the host may correct them and call it again | `fmi2ExitInitializationMode: invalid parameters: initial state theta_b0 = 1.0 rad lies beyond its limit ±0.5236 rad; ...` |
+| non-finite input, step size ≤ 0, a step not starting at the FMU's time, a drive step that does not fit `T_s`, too many sub-steps | fmi2Discard, state unchanged | `doStep refused at t = 0.0 s: input tau must be finite, got nan` |
+| a step that would make an output non-finite | fmi2Discard, state unchanged | `doStep discarded at t = 0.001 s, h = 0.0001 s: output tau would be -inf; ...` |
+| state bytes of another FMU, truncated, altered or not a state | fmi2Error, state unchanged | `fmi2DeSerializeFMUstate: not a state of this FMU: it belongs to 'Supervisor', this is 'BicycleAcrobot'` |
+| GUID not this FMU's | fmi2Instantiate returns NULL | `fmi2Instantiate: GUID ... does not match this FMU's ...` |
+| SIGINT (Ctrl-C) arriving during a call | fmi2Error; the interrupt is handed back to the host's Python, which raises KeyboardInterrupt once the call returns | `fmi2DoStep: interrupted (SIGINT) inside the FMU; the call had no effect` |
+| an exception in the model code (a defect) | doStep: fmi2Discard with the traceback; other calls: fmi2Error | `fmi2GetReal: ZeroDivisionError: ...` |
+| a call after the host's Python began to shut down | fmi2Error (fmi2Terminate and fmi2FreeInstance: OK, nothing done) | `fmi2DoStep: the host's Python interpreter is shutting down` |
+
+No call ever returns fmi2Fatal; after any refusal the instance stays usable.
+
+**Logging.** Refusals are logged with the status returned (`logStatusError`, `logStatusDiscard`).
+Warnings, discards and errors always reach the logger the instance was created with,
+whatever `loggingOn` says; other messages only with logging on (and, after fmi2SetDebugLogging
+with categories, only those categories). Each instance logs to its own callbacks. A message is
+passed fully formatted as the format string with every `%` doubled, so a logger that formats it
+prints it unchanged and one that cannot read variadic arguments (a Python ctypes callback) still
+gets the text. Note for fmpy users: `fmpy.logging.addLoggerProxy`, which fmpy's own
+`instantiate()` uses by default, keeps one process-wide logger, so with several instances every
+message goes to the callbacks registered last (and to freed memory once they are gone). Pass
+each instance callbacks without the proxy, as `fmus.host.make_callbacks` does.
+
+**FMU state** is a byte string in a fixed, versioned layout: `ACROBIKE`, format version (u16),
+model identifier and GUID (u16 length + UTF-8 each), time, the parameter and input values in
+valueReference order and the model's state (u32 count + float64 each), then a CRC-32. Restoring
+checks all of it before anything changes; nothing is ever unpickled. Round trips are
+bit-identical, and a state restores into any instance of the same FMU file.
+
+**Python hosts** (fmpy, libcosimpy, …) need numpy and scipy in the host's interpreter. Nothing
+needs to be called at exit; the process may exit with instances alive. With fmpy, for example:
 
 ```python
 from fmus import Fmu   # a thin wrapper around fmpy.fmi2.FMU2Slave
@@ -66,9 +110,9 @@ h = t(k+1) − t(k) with t(k) = k·ns/10⁹; the results agree with fmpy to roun
 when fmpy is stepped with the same times). Per-FMU step sizes need an SSP file with
 `osp:StepSizeHint`.
 
-**Non-Python hosts** (C, Java, OMSimulator, …) embed the interpreter: the FMU binary is not linked
-against libpython, and the embedded interpreter does not know the virtual environment. Run the
-host with the two lines that
+**Non-Python hosts** (C, Java, OMSimulator, …): the FMU binary is not linked against libpython,
+and an interpreter it starts does not know the virtual environment. Run the host with the two
+lines that
 
 ```
 acrobike host-env
@@ -76,14 +120,49 @@ acrobike host-env
 
 prints for this installation (`LD_PRELOAD=…/libpython3.11.so…` and `PYTHONPATH=…/site-packages`),
 e.g. `env $(acrobike host-env) ./my_host`. That Python must have been built with
-`--enable-shared`. `fmus/examples/chost.c` is a minimal C host (the tests compile and run it);
-a host should call the library's exported `finalizePythonInterpreter()` after freeing its
-instances.
+`--enable-shared`. `fmus/examples/chost.c` is a minimal C host calling only standard FMI
+functions (the tests compile and run it). The interpreter is started without signal handlers
+(SIGINT stays the host's) and is never finalised.
+
+## The export library
+
+`fmus/csrc/fmi2_slave.c` implements the FMI 2.0 co-simulation API for any pythonfmu `Fmi2Slave`
+class; `make fmus` compiles it with the system C compiler against the running Python's headers
+(`fmus/library.py`) and puts it into each FMU as `binaries/linux64/<modelIdentifier>.so`, in place
+of pythonfmu's. It replaces pythonfmu 0.7's C++ library because these failures come from that
+library and cannot be fixed from the slave's Python code:
+
+- **Exit.** pythonfmu keeps the interpreter in a static `std::shared_ptr`; at process exit its
+  destructor frees the control block, and the library's unload destructor
+  (`finalizePythonInterpreter`) releases it again, a double free ("corrupted double-linked list",
+  rc 134). The first-loaded library can never be unloaded (it has `STB_GNU_UNIQUE` symbols), so a
+  host that does not call the non-standard `finalizePythonInterpreter` always takes that path.
+  Here: no static destructors, no interpreter shutdown, the library is marked `nodelete`.
+- **Python exceptions.** pythonfmu turns any exception (an unknown value reference, a wrong type,
+  a KeyboardInterrupt) into fmi2Fatal after releasing the slave, its class and its log queue
+  without clearing the pointers, so the next call after a garbage collection uses freed objects
+  (SIGSEGV). A KeyboardInterrupt is swallowed. Here: an exception is fmi2Error with its message;
+  the interrupt is handed back to the host.
+- **Status.** pythonfmu's Python side can only produce fmi2OK or fmi2Fatal; refusing a call with
+  fmi2Error needs the library.
+- **Memory.** pythonfmu re-executes the slave script at every instantiation and keeps every
+  resulting class alive, and adds the resources folder to `sys.path` each time: +16 to +27 kB per
+  instantiate/free cycle. Here: the script runs once per library, `sys.path` is not touched.
+- **Formatting.** pythonfmu passes the message as the logger's format string, so a `%` in it is
+  read as a conversion.
+
+The slave's state was pickled (`fmus/_runtime/slave.py`); that was this project's own code,
+fixed there. Messages routed to the wrong instance came from fmpy's logger proxy (above), not
+from pythonfmu.
 """
 
 
 def _cell(text) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def _number(x) -> str:
+    return f"{x:.6g}" if isinstance(x, float) else str(x)
 
 
 def _start(v) -> str:
@@ -102,7 +181,9 @@ def render() -> str:
 
     out = ["# The FMUs", "",
            "Generated by `python -m fmus.docs` from the FMU variable tables (`fmus/variables.py`, built from the "
-           "parameter classes' field metadata); do not edit by hand.", "",
+           "parameter classes' field metadata); do not edit by hand. The parameters are also the names a scenario "
+           "file and `acrobike run --set` take (angles also as `*_deg`); a value outside [min, max] is refused "
+           "there, in the direct simulation and by the FMU.", "",
            "| FMU | wraps | default step |", "|---|---|---|"]
     specs = all_specs()
     for s in specs.values():
@@ -113,10 +194,12 @@ def render() -> str:
         out += [f"{note}" for note in s.notes]
         if s.notes:
             out.append("")
-        out += ["| variable | causality | type | unit | start | description |", "|---|---|---|---|---|---|"]
+        out += ["| variable | causality | type | unit | start | min | max | description |",
+                "|---|---|---|---|---|---|---|---|"]
         for v in s.variables:
             unit = v["unit"] or ("-1/0/+1" if v.get("min") == -1 else "")
-            out.append(f"| `{v['name']}` | {v['causality']} | {v['type']} | {_cell(unit)} | {_start(v)} | "
+            lo, hi = (_number(v[k]) if k in v else "" for k in ("min", "max"))
+            out.append(f"| `{v['name']}` | {v['causality']} | {v['type']} | {_cell(unit)} | {_start(v)} | {lo} | {hi} | "
                        f"{_cell(v['description'])} |")
         out.append("")
     out.append(_USAGE)

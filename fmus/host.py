@@ -1,8 +1,7 @@
-"""Host-side helpers: environment for non-Python hosts, clean process exit, an fmpy wrapper."""
+"""Host-side helpers: environment for non-Python hosts, log callbacks, an fmpy wrapper."""
 
 from __future__ import annotations
 
-import ctypes
 import os
 import shutil
 import site
@@ -47,59 +46,29 @@ def host_env_lines() -> list[str]:
     return [f"{k}={v}" for k, v in host_env().items()]
 
 
-# ----- clean exit (pythonfmu issue #229) ------------------------------------------------
-def finalize_pythonfmu_libraries() -> list[str]:
-    """Call finalizePythonInterpreter() of every pythonfmu binary loaded in this process.
-
-    pythonfmu 0.7 binaries cannot be unloaded, and their exit-time destructor touches a static
-    that the C++ runtime has already destroyed, which can abort the process at exit. Calling the
-    function before exit makes that destructor a no-op. Call it once, after every instance of
-    these FMUs has been freed (fmpy: freeInstance; libcosim: the execution deleted); no FMU of
-    theirs may be used afterwards. Finds the libraries via /proc/self/maps, so it also covers
-    FMUs loaded by libcosim. Returns the library paths.
-    """
-    paths: list[str] = []
-    try:
-        with open("/proc/self/maps") as f:
-            for line in f:
-                parts = line.rstrip("\n").split(maxsplit=5)
-                p = parts[5] if len(parts) == 6 else ""
-                if p.endswith(" (deleted)"):  # extraction dir already removed; the mapping stays
-                    p = p[: -len(" (deleted)")]
-                if p.endswith(".so") and "/binaries/linux64/" in p and p not in paths:
-                    paths.append(p)
-    except OSError:
-        return []
-    done = []
-    for p in paths:
-        try:
-            lib = ctypes.CDLL(p, mode=getattr(os, "RTLD_NOLOAD", 4))  # the loaded copy, never a new one
-            fn = lib.finalizePythonInterpreter
-        except (OSError, AttributeError):
-            continue
-        fn.restype = None
-        fn()
-        done.append(p)
-    return done
-
-
 # ----- fmpy wrapper --------------------------------------------------------------------
 def make_callbacks(sink: list):
-    """fmi2CallbackFunctions whose logger appends (instance, status, category, message) to sink."""
+    """fmi2CallbackFunctions whose logger appends (instance, status, category, message) to sink.
+
+    The logger is called by the FMU directly, not through fmpy's ``addLoggerProxy``: that proxy
+    keeps one process-wide logger, so every instance's messages would go to the callbacks
+    registered last (and to freed memory once those are gone). These FMUs pass each message
+    fully formatted, with every '%' doubled so that formatting loggers print it unchanged; the
+    doubling is undone here. Keep the returned object alive as long as the instance.
+    """
     from fmpy import calloc, free
     from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
                            fmi2CallbackLoggerTYPE)
-    from fmpy.logging import addLoggerProxy
 
     def _log(env, instance, status, category, message):
+        text = (message or b"").decode("utf-8", "replace").replace("%%", "%")
         sink.append(((instance or b"").decode(), STATUS_NAMES[status] if 0 <= status < 6 else str(status),
-                     (category or b"").decode(), (message or b"").decode("utf-8", "replace")))
+                     (category or b"").decode(), text))
 
     cb = fmi2CallbackFunctions()
     cb.logger = fmi2CallbackLoggerTYPE(_log)
     cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
     cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    addLoggerProxy(ctypes.byref(cb))
     cb._keepalive = _log
     return cb
 

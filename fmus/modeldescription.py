@@ -59,6 +59,16 @@ _TOP_ORDER = ["ModelExchange", "CoSimulation", "UnitDefinitions", "TypeDefinitio
 _PLACEHOLDER_GUID = "{00000000-0000-0000-0000-000000000000}"
 
 
+def xml_double(x: float) -> str:
+    """An xs:double literal: repr, or INF / -INF."""
+    x = float(x)
+    if x == float("inf"):
+        return "INF"
+    if x == float("-inf"):
+        return "-INF"
+    return repr(x)
+
+
 def _initial_unknown(causality: str, variability: str, initial: str | None) -> bool:
     """Whether FMI 2.0 requires the variable in ModelStructure/InitialUnknowns (CS: no derivatives)."""
     if causality == "calculatedParameter":
@@ -99,8 +109,11 @@ def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
                 used_types[tname] = (quantity, unit)
                 el.set("declaredType", tname)
             el.set("unit", unit)
+            for key in ("min", "max"):
+                if key in v:
+                    el.set(key, xml_double(v[key]))
             if v["start"] is not None:
-                el.set("start", repr(float(v["start"])))
+                el.set("start", xml_double(v["start"]))
             elif "start" in el.attrib:
                 del el.attrib["start"]
         elif v["type"] == "Integer":
@@ -174,12 +187,13 @@ def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
 _FIXED_DATE = (1980, 1, 1, 0, 0, 0)
 
 
-def rezip_fmu(fmu: Path, md_transform, extra: dict[str, bytes] | None = None) -> str:
+def rezip_fmu(fmu: Path, md_transform, extra: dict[str, bytes] | None = None, keep=lambda name: True) -> str:
     """Rewrite ``fmu`` in place, deterministically: sorted entries, fixed dates and permissions, no
-    bytecode; ``extra`` entries added; guid = uuid5 of a hash of all entries. Returns the guid."""
+    bytecode; entries for which ``keep(name)`` is false dropped, ``extra`` entries added; guid =
+    uuid5 of a hash of all entries. Returns the guid."""
     with zipfile.ZipFile(fmu) as z:
         entries = {n: z.read(n) for n in z.namelist()
-                   if not n.endswith("/") and "__pycache__" not in n and not n.endswith(".pyc")}
+                   if not n.endswith("/") and "__pycache__" not in n and not n.endswith(".pyc") and keep(n)}
     entries.update(extra or {})
     md = md_transform(entries["modelDescription.xml"])
     h = hashlib.sha256()

@@ -1,9 +1,13 @@
 """The variables of the three FMUs, generated from the params classes' field metadata.
 
 Each FMU is described by an ``FmuSpec``: its variables (name, type, causality, variability,
-start, unit, description, optional min/max) in valueReference order, the packages it bundles,
-its default experiment and its ModelStructure dependencies. The build, the slaves (which get
-the table as a literal) and docs/fmus.md all use these tables.
+start, unit, description, and min/max for every parameter) in valueReference order, the
+packages it bundles, its default experiment and its ModelStructure dependencies. The build,
+the slaves (which get the table as a literal, and check every value set against it),
+docs/fmus.md and the orchestrator's ``--set`` checks all use these tables. Each parameter is
+declared once: the physical ones in the parameter classes' field metadata (unit, description,
+source, bounds), the FMU-only ones (options, initial state, sub-step) here, with the bounds
+their model code defines.
 """
 
 from __future__ import annotations
@@ -12,10 +16,21 @@ import inspect
 import re
 from dataclasses import dataclass, field, fields
 
+import math
+
 from controller import (MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, PLANT_MODEL_FIELDS, STRATEGIES, U0_MODES,
                         ControllerParams, Supervisor)
+from controller.supervisor import MAX_SAMPLES_PER_STEP as SUPERVISOR_MAX_SAMPLES
 from motor import CONTROL_MODES, DCMotorDrive, MotorParams
+from motor.drive import MAX_SAMPLES_PER_STEP as DRIVE_MAX_SAMPLES
 from plant import LIMIT_MODELS, BicyclePlant, PlantParams
+from plant.simulator import MAX_SUBSTEP_BOUNDS, MAX_SUBSTEPS_PER_STEP
+
+#: Bounds of the initial state parameters theta_b0, theta_p0 [rad] and omega_b0, omega_p0 [rad/s].
+ANGLE0_BOUNDS = (-2 * math.pi, 2 * math.pi)
+RATE0_BOUNDS = (-100.0, 100.0)
+#: Bounds of the Supervisor's K_1..K_4 and K_pfl_1..K_pfl_4.
+GAIN_BOUNDS = (-1e9, 1e9)
 
 #: Field metadata units -> FMI unit names.
 _UNIT_ALIASES = {"": "1", "-": "1", "N m": "N.m", "kg m^2": "kg.m2", "kg m2": "kg.m2", "V s": "V.s",
@@ -39,10 +54,14 @@ class FmuSpec:
     initial_dependencies: dict[str, list[str] | None] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
 
-    def add(self, name, type_, causality, variability, start, unit, description, **extra):
+    def add(self, name, type_, causality, variability, start, unit, description, bounds=None):
+        """Add a variable; a parameter needs bounds (min, max) unless it is a Boolean."""
         v = {"name": name, "type": type_, "causality": causality, "variability": variability, "start": start,
              "unit": unit if type_ == "Real" else None, "description": description}
-        v.update(extra)
+        if bounds is not None:
+            v["min"], v["max"] = bounds
+        elif causality == "parameter" and type_ != "Boolean":
+            raise ValueError(f"{self.name}.{name}: a parameter needs its bounds")
         if type_ == "Real" and v["start"] is not None:
             v["start"] = float(v["start"])
         self.variables.append(v)
@@ -78,21 +97,24 @@ def plant_spec() -> FmuSpec:
     s.add("theta_p", "Real", "output", "continuous", None, "rad", "pendulum angle relative to the frame, after the step")
     s.add("omega_b", "Real", "output", "continuous", None, "rad/s", "bicycle tilt rate, after the step")
     s.add("omega_p", "Real", "output", "continuous", None, "rad/s", "pendulum rate relative to the frame, after the step")
-    s.add("at_limit_b", "Integer", "output", "discrete", None, None, _doc(BicyclePlant.at_limit_b)[0], min=-1, max=1)
-    s.add("at_limit_p", "Integer", "output", "discrete", None, None, _doc(BicyclePlant.at_limit_p)[0], min=-1, max=1)
+    s.add("at_limit_b", "Integer", "output", "discrete", None, None, _doc(BicyclePlant.at_limit_b)[0], (-1, 1))
+    s.add("at_limit_p", "Integer", "output", "discrete", None, None, _doc(BicyclePlant.at_limit_p)[0], (-1, 1))
     desc, unit = _doc(BicyclePlant.energy)
     s.add("energy", "Real", "output", "continuous", None, unit, desc)
-    for name, default, unit, description, source in PlantParams.field_info():
-        s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit), _param_text(description, source))
+    for name, default, unit, description, source, lo, hi in PlantParams.field_info():
+        s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit), _param_text(description, source), (lo, hi))
     s.add("limit_model", "Integer", "parameter", "fixed", LIMIT_MODELS["thesis"], None,
-          f"angular limit model: {_options(LIMIT_MODELS)} (plant.limits)", min=min(LIMIT_MODELS.values()),
-          max=max(LIMIT_MODELS.values()))
-    s.add("max_substep", "Real", "parameter", "fixed", inspect.signature(BicyclePlant).parameters["max_substep"].default,
-          "s", "longest internal RK4 sub-step; a communication step h is split into ceil(h/max_substep) equal sub-steps")
-    for name, unit, text in (("theta_b0", "rad", "initial bicycle tilt"), ("theta_p0", "rad", "initial pendulum angle"),
-                             ("omega_b0", "rad/s", "initial bicycle tilt rate"),
-                             ("omega_p0", "rad/s", "initial pendulum rate")):
-        s.add(name, "Real", "parameter", "fixed", 0.0, unit, f"{text}; a link placed on its limit starts resting there")
+          f"angular limit model: {_options(LIMIT_MODELS)} (plant.limits)",
+          (min(LIMIT_MODELS.values()), max(LIMIT_MODELS.values())))
+    max_substep = inspect.signature(BicyclePlant).parameters["max_substep"].default
+    s.add("max_substep", "Real", "parameter", "fixed", max_substep, "s", "longest internal RK4 sub-step; a communication step h is split into ceil(h/max_substep) equal "
+          f"sub-steps, at most {MAX_SUBSTEPS_PER_STEP} per doStep", MAX_SUBSTEP_BOUNDS)
+    for name, unit, text, bounds in (("theta_b0", "rad", "initial bicycle tilt", ANGLE0_BOUNDS),
+                                     ("theta_p0", "rad", "initial pendulum angle", ANGLE0_BOUNDS),
+                                     ("omega_b0", "rad/s", "initial bicycle tilt rate", RATE0_BOUNDS),
+                                     ("omega_p0", "rad/s", "initial pendulum rate", RATE0_BOUNDS)):
+        s.add(name, "Real", "parameter", "fixed", 0.0, unit, f"{text}; a link placed on its limit starts resting there",
+              bounds)
     params = s.names("parameter")
     s.output_dependencies = {n: [] for n in s.names("output")}
     s.initial_dependencies = {n: params for n in s.names("output")}
@@ -119,16 +141,16 @@ def motor_spec() -> FmuSpec:
         if f.name == "control_mode":
             codes = {m: i + 1 for i, m in enumerate(CONTROL_MODES)}
             s.add("control_mode", "Integer", "parameter", "fixed", codes[defaults.control_mode], None,
-                  f"control mode: {_options(codes)}; {meta['description']} ({meta['source']})", min=1, max=len(codes))
+                  f"control mode: {_options(codes)}; {meta['description']} ({meta['source']})", (1, len(codes)))
         elif f.name == "feed_forward":
             s.add("feed_forward", "Boolean", "parameter", "fixed", defaults.feed_forward, None,
                   _param_text(meta["description"], meta["source"]))
         elif f.name == "I_max":
             s.add("I_max", "Real", "parameter", "fixed", defaults.I_max, fmi_unit(meta["unit"]),
-                  f"armature current limit, default 3*I_an ({meta['source']})")
+                  f"armature current limit, default 3*I_an ({meta['source']})", (meta["min"], meta["max"]))
         else:
             s.add(f.name, "Real", "parameter", "fixed", getattr(defaults, f.name), fmi_unit(meta["unit"]),
-                  _param_text(meta["description"], meta["source"]))
+                  _param_text(meta["description"], meta["source"]), (meta["min"], meta["max"]))
     desc, unit = _doc(MotorParams.reflected_inertia)
     s.add("reflected_inertia", "Real", "calculatedParameter", "fixed", None, unit,
           "rotor inertia seen at the pendulum, J_rotor*R^2; this FMU does not model it. To model the rotor "
@@ -143,13 +165,14 @@ def motor_spec() -> FmuSpec:
     s.initial_dependencies.update({
         "reflected_inertia": ["J_rotor", "R"], "R_a": data, "phi_m": data, "k": data + ["tau_n"],
         "K_p": data + ["L_a", "f_pwm", "T_s"], "T_i": data + ["L_a"]})
-    s.notes.append("A communication step must be an integer multiple or an integer fraction of T_s.")
+    s.notes.append("A communication step must be an integer multiple (at most "
+                   f"{DRIVE_MAX_SAMPLES}) or an integer fraction of T_s; any other step is refused (fmi2Discard).")
     return s
 
 
 def supervisor_spec() -> FmuSpec:
     defaults = ControllerParams()
-    designed = Supervisor(defaults, PlantParams())
+    nominal = Supervisor(defaults, PlantParams())  # the design for the default plant: start values of K_i
     s = FmuSpec("Supervisor", "Swing-up and LQR balance supervisor (thesis ch. 4), controller.Supervisor",
                 ("plant", "controller"), "supervisor_model",
                 default_experiment=dict(startTime=0.0, stopTime=5.0, stepSize=defaults.sample_period))
@@ -161,36 +184,51 @@ def supervisor_spec() -> FmuSpec:
           "torque reference at the pendulum, computed at the last sample instant and held")
     s.add("mode", "Integer", "output", "discrete", None, None,
           f"active law: 0 before the first sample, {MODE_SWING_UP_1} swing-up (law 1), "
-          f"{MODE_SWING_UP_2} Lai's law 2, {MODE_BALANCE} LQR balance", min=0, max=MODE_BALANCE)
+          f"{MODE_SWING_UP_2} Lai's law 2, {MODE_BALANCE} LQR balance", (0, MODE_BALANCE))
     s.add("strategy", "Integer", "parameter", "fixed", STRATEGIES[defaults.strategy], None,
-          f"control strategy: {_options(STRATEGIES)} (ch. 4)", min=min(STRATEGIES.values()), max=max(STRATEGIES.values()))
-    k_units = ("N.m/rad", "N.m/rad", "N.m.s/rad", "N.m.s/rad")
-    for i, (k, unit, x) in enumerate(zip(designed.K, k_units, ("theta_b", "theta_p", "omega_b", "omega_p")), 1):
-        s.add(f"K_{i}", "Real", "parameter", "fixed", k, unit,
-              f"LQR gain on {x} (tau = -K x, Eq. 4.12/4.16); default designed at build time from the default "
-              f"plant model with Q = {defaults.lqr_q}*I, R = {defaults.lqr_r} (Eq. 4.14), not redesigned "
-              f"when the model parameters change")
-    pfl_units = ("1/s2", "1/s2", "1/s", "1/s")
-    for i, (k, unit, x) in enumerate(zip(designed.K_pfl, pfl_units, ("theta_b", "theta_p", "omega_b", "omega_p")), 1):
-        s.add(f"K_pfl_{i}", "Real", "parameter", "fixed", k, unit,
-              f"PFL-LQR gain on {x} (u = d2theta_p/dt2 = -K_pfl x, strategy 5); default designed at build time "
-              f"with Q = {defaults.pfl_lqr_q}*I, R = {defaults.pfl_lqr_r} (Eq. 4.39)")
-    for name, default, unit, description, source in ControllerParams.field_info():
-        if name in ("strategy", "K", "K_pfl", "lqr_q", "lqr_r", "pfl_lqr_q", "pfl_lqr_r"):
+          f"control strategy: {_options(STRATEGIES)} (ch. 4)", (min(STRATEGIES.values()), max(STRATEGIES.values())))
+    states = ("theta_b", "theta_p", "omega_b", "omega_p")
+    for prefix, field_name, units, law, weights in (
+            ("K", "K", ("N.m/rad", "N.m/rad", "N.m.s/rad", "N.m.s/rad"), "LQR gain (tau = -K x, Eq. 4.12/4.16)",
+             ("lqr_q", "lqr_r", "Eq. 4.14-4.16")),
+            ("K_pfl", "K_pfl", ("1/s2", "1/s2", "1/s", "1/s"),
+             "PFL-LQR gain (u = d2theta_p/dt2 = -K_pfl x, strategy 5)", ("pfl_lqr_q", "pfl_lqr_r", "Eq. 4.39-4.40"))):
+        q, r, eqs = weights
+        s.add(f"design_{prefix}", "Boolean", "parameter", "fixed", True, None,
+              f"true: {prefix}_1..{prefix}_4 are designed at exitInitializationMode from this FMU's plant model "
+              f"with Q = {q}*I, R = {r} ({eqs}); false: the given {prefix}_1..{prefix}_4 are used")
+        for i, (k, unit, x) in enumerate(zip(getattr(nominal, field_name), units, states), 1):
+            s.add(f"{prefix}_{i}", "Real", "parameter", "fixed", k, unit,
+                  f"{law} on {x}, used when design_{prefix} is false; start: the design for the default plant",
+                  GAIN_BOUNDS)
+        for i, (unit, x) in enumerate(zip(units, states), 1):
+            s.add(f"{prefix}_active_{i}", "Real", "calculatedParameter", "fixed", None, unit,
+                  f"{law} on {x} in use: designed or given (design_{prefix})")
+    for name, default, unit, description, source, lo, hi in ControllerParams.field_info():
+        if name in ("strategy", "K", "K_pfl"):
             continue
         if name == "u0_mode":
             s.add("u0_mode", "Integer", "parameter", "fixed", U0_MODES[default], None,
-                  f"PD reference input u0: {_options(U0_MODES)} ({source})", min=min(U0_MODES.values()),
-                  max=max(U0_MODES.values()))
-            continue
-        s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit), _param_text(description, source))
-    for name, default, unit, description, source in PlantParams.field_info():
+                  f"PD reference input u0: {_options(U0_MODES)} ({source})",
+                  (min(U0_MODES.values()), max(U0_MODES.values())))
+        elif name in ("balance", "limit_torque"):
+            s.add(name, "Boolean", "parameter", "fixed", default, None, _param_text(description, source))
+        else:
+            s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit), _param_text(description, source),
+                  (lo, hi))
+    for name, default, unit, description, source, lo, hi in PlantParams.field_info():
         if name in PLANT_MODEL_FIELDS:
             s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit),
-                  f"controller's plant model: {_param_text(description, source)}")
+                  f"controller's plant model: {_param_text(description, source)}", (lo, hi))
     s.output_dependencies = {n: [] for n in s.names("output")}
     s.initial_dependencies = {n: [] for n in s.names("output")}
-    s.notes.append("A communication step longer than sample_period is refused (fmi2Discard).")
+    model_and_weights = [n for n in s.names("parameter") if n in PLANT_MODEL_FIELDS]
+    for prefix, q, r in (("K", "lqr_q", "lqr_r"), ("K_pfl", "pfl_lqr_q", "pfl_lqr_r")):
+        deps = [f"design_{prefix}", *(f"{prefix}_{i}" for i in range(1, 5)), q, r, *model_and_weights]
+        s.initial_dependencies.update({f"{prefix}_active_{i}": deps for i in range(1, 5)})
+    s.notes.append("Any communication step works: the supervisor samples its inputs at every instant "
+                   "n*sample_period in [t, t+h) (at most " f"{SUPERVISOR_MAX_SAMPLES} per doStep) and holds the last "
+                   "sample's torque; inputs are held over the step.")
     return s
 
 

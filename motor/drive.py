@@ -10,6 +10,8 @@ from .params import MotorParams
 
 _RATIO_TOL = 1e-9
 _STATE_LEN = 9
+#: The most current-loop samples one ``step`` may span: no call runs unbounded.
+MAX_SAMPLES_PER_STEP = 100_000
 
 
 class DriveOutputs(NamedTuple):
@@ -143,7 +145,8 @@ class DCMotorDrive:
 
     # ------------------------------------------------------------------ stepping
     def step(self, h: float, tau_ref: float, omega_p: float) -> DriveOutputs:
-        """Advance by h with inputs held; h must be m*T_s or T_s/m (m integer).
+        """Advance by h with inputs held; h must be m*T_s or T_s/m (m integer, m*T_s at most
+        ``MAX_SAMPLES_PER_STEP`` samples).
 
         Parameters
         ----------
@@ -160,6 +163,9 @@ class DCMotorDrive:
             tau [N m], i_a [A] and v_a [V] at the end of the step.
         """
         num, den = self._step_ratio(h)
+        if num > MAX_SAMPLES_PER_STEP:
+            raise ValueError(f"a step of {h!r} s spans {num} current-loop samples of T_s = {self._T_s!r} s; "
+                             f"at most {MAX_SAMPLES_PER_STEP} are allowed per step")
         self._omega_m = w_m = self._R * omega_p
         i_ref = tau_ref / (self._R * self._phi_m)
         self._i_ref = min(max(i_ref, -self._I_max), self._I_max)

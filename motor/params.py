@@ -12,8 +12,12 @@ import numpy as np
 CONTROL_MODES = ("current", "voltage")
 
 
-def _p(unit: str, description: str, source: str) -> dict[str, str]:
-    return {"unit": unit, "description": description, "source": source}
+def _p(unit: str, description: str, source: str, bounds: tuple[float, float] | None = None) -> dict:
+    """Field metadata: unit, description, source and, for numbers, bounds [min, max] (also the FMU's)."""
+    meta = {"unit": unit, "description": description, "source": source}
+    if bounds is not None:
+        meta.update(min=bounds[0], max=bounds[1])
+    return meta
 
 
 @dataclass(frozen=True)
@@ -52,31 +56,32 @@ class MotorParams:
     to build instances from data, both reject unknown keys.
     """
 
-    V_an: float = field(default=24.0, metadata=_p("V", "nominal armature voltage", "Table 2.2"))
-    N_n: float = field(default=3350.0, metadata=_p("1/min", "nominal speed", "Table 2.2"))
-    tau_n: float = field(default=0.27, metadata=_p("N m", "nominal motor torque (27 Ncm)", "Table 2.2"))
-    I_an: float = field(default=4.9, metadata=_p("A", "nominal armature current", "Table 2.2"))
-    I_demag: float = field(default=33.0, metadata=_p("A", "demagnetisation current", "Table 2.2"))
-    N_0: float = field(default=3650.0, metadata=_p("1/min", "no-load speed", "Table 2.2"))
-    I_0: float = field(default=0.4, metadata=_p("A", "no-load current", "Table 2.2"))
+    V_an: float = field(default=24.0, metadata=_p("V", "nominal armature voltage", "Table 2.2", (1.0, 1e3)))
+    N_n: float = field(default=3350.0, metadata=_p("1/min", "nominal speed", "Table 2.2", (1.0, 1e5)))
+    tau_n: float = field(default=0.27, metadata=_p("N m", "nominal motor torque (27 Ncm)", "Table 2.2", (1e-4, 100.0)))
+    I_an: float = field(default=4.9, metadata=_p("A", "nominal armature current", "Table 2.2", (1e-3, 1e3)))
+    I_demag: float = field(default=33.0, metadata=_p("A", "demagnetisation current", "Table 2.2", (1e-3, 1e4)))
+    N_0: float = field(default=3650.0, metadata=_p("1/min", "no-load speed", "Table 2.2", (1.0, 1e5)))
+    I_0: float = field(default=0.4, metadata=_p("A", "no-load current", "Table 2.2", (1e-6, 100.0)))
     J_rotor: float = field(
-        default=7.5e-5, metadata=_p("kg m^2", "rotor moment of inertia (750 g cm^2)", "Table 2.2")
+        default=7.5e-5, metadata=_p("kg m^2", "rotor moment of inertia (750 g cm^2)", "Table 2.2", (1e-9, 1.0))
     )
-    L_a: float = field(default=0.4e-3, metadata=_p("H", "armature inductance (assumed)", "Sec. 2.5.1"))
+    L_a: float = field(default=0.4e-3, metadata=_p("H", "armature inductance (assumed)", "Sec. 2.5.1", (1e-6, 1.0)))
     R: float = field(
-        default=72.0, metadata=_p("-", "gear ratio omega_m/Omega_p, lossless gear", "Sec. 2.4, Eq. 2.5-2.6")
+        default=72.0,
+        metadata=_p("-", "gear ratio omega_m/Omega_p, lossless gear", "Sec. 2.4, Eq. 2.5-2.6", (1e-3, 1e4)),
     )
-    V_batt: float = field(default=24.0, metadata=_p("V", "battery (DC-link) voltage", "Sec. 2.5.3"))
+    V_batt: float = field(default=24.0, metadata=_p("V", "battery (DC-link) voltage", "Sec. 2.5.3", (1.0, 1e3)))
     f_pwm: float = field(
         default=2000.0,
-        metadata=_p("Hz", "converter PWM frequency, sets T_sigma = 1/(2 f_pwm)", "modelling choice"),
+        metadata=_p("Hz", "converter PWM frequency, sets T_sigma = 1/(2 f_pwm)", "modelling choice", (10.0, 1e6)),
     )
     T_s: float = field(
-        default=1e-4, metadata=_p("s", "current-loop sample period", "modelling choice")
+        default=1e-4, metadata=_p("s", "current-loop sample period", "modelling choice", (1e-6, 1e-2))
     )
     I_max: float | None = field(
         default=None,
-        metadata=_p("A", "armature current limit, None means 3*I_an", "Sec. 2.5.3 (2-3 x I_an)"),
+        metadata=_p("A", "armature current limit, None means 3*I_an", "Sec. 2.5.3 (2-3 x I_an)", (1e-3, 1e4)),
     )
     control_mode: str = field(
         default="current",
@@ -127,11 +132,12 @@ class MotorParams:
                 )
 
     def validate(self) -> None:
-        """Raise ValueError naming the first physically meaningless value."""
+        """Raise ValueError naming the first value outside its bounds or physically meaningless."""
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if isinstance(value, float) and not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"MotorParams.{f.name} must be finite and > 0, got {value!r}")
+            if "min" in f.metadata and not f.metadata["min"] <= value <= f.metadata["max"]:
+                raise ValueError(f"MotorParams.{f.name} = {value!r} {f.metadata['unit']} is outside its bounds "
+                                 f"[{f.metadata['min']!r}, {f.metadata['max']!r}]")
         if self.N_0 <= self.N_n:
             raise ValueError(f"MotorParams.N_0 = {self.N_0!r} must exceed N_n = {self.N_n!r}")
         if self.I_an <= self.I_0:

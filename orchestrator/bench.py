@@ -42,7 +42,7 @@ def main() -> int:
     scenario.stop_time = SIM_TIME
     scenario.disturbance = Pulse()
     timings = {}
-    import control  # noqa: F401 - imported before timing: the direct run designs its LQR gains with it
+    import scipy.linalg  # noqa: F401 - imported before timing: the direct run designs its LQR gains with it
 
     start = time.perf_counter()
     simulate_direct(scenario.to_setup())
@@ -63,7 +63,6 @@ def main() -> int:
     print(f"master / direct   = {timings['fmpy master'] / timings['direct']:.2f}  (target <= 2)")
     if "libcosim" in timings:
         print(f"master / libcosim = {timings['fmpy master'] / timings['libcosim']:.2f}  (target < 1)")
-    fmus.finalize_pythonfmu_libraries()
     return 0
 
 

@@ -67,15 +67,18 @@ def _cmd_run(args) -> int:
     if args.stop_time is not None:
         scenario.stop_time = args.stop_time
         scenario.check()
+    from .interrupt import StopOnSigint
+
     if not args.direct:
         _require_fmus(_fmu_dir(args))
     update, close = _progress_bar()
-    try:
-        rows = simulate(scenario, direct=args.direct, fmu_dir=_fmu_dir(args), progress=update)
-    finally:
-        close()
-    out = Path(args.out)
-    csv = write_csv(out / f"{scenario.name}.csv", rows, with_motor="motor" in scenario.instances)
+    with StopOnSigint() as stop:
+        try:
+            rows = simulate(scenario, direct=args.direct, fmu_dir=_fmu_dir(args), progress=update, stop=stop)
+        finally:
+            close()
+        out = Path(args.out)
+        csv = write_csv(out / f"{scenario.name}.csv", rows, with_motor="motor" in scenario.instances)
     print(summarize(rows))
     print(f"trace: {csv}")
     if args.plot:
@@ -134,7 +137,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="a name from `acrobike list`, or a path to a .toml file")
     p.add_argument("--out", default="results", help="output folder (default: results)")
     p.add_argument("--plot", action="store_true", help="also write a PNG plot")
-    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="instance.name=value (SI, or name_deg)")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE",
+                   help="instance.name=value: SI, or name_deg for an angle; true/false for a Boolean")
     p.add_argument("--stop-time", type=float, help="override the stop time, s")
     p.add_argument("--direct", action="store_true", help="run the Python models in-process instead of the FMUs")
     p.set_defaults(func=_cmd_run)
@@ -156,6 +160,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     from fmpy.fmi1 import FMICallException
 
+    from .interrupt import Interrupted
     from .master import CoSimulationError
 
     try:
@@ -166,9 +171,12 @@ def main(argv: list[str] | None = None) -> int:
     except (CoSimulationError, FMICallException) as exc:
         print(f"acrobike: the co-simulation stopped: {exc}", file=sys.stderr)
         return 1
-    finally:
-        if "fmus" in sys.modules:  # FMUs were loaded: shut their interpreter hooks down cleanly
-            sys.modules["fmus"].finalize_pythonfmu_libraries()
+    except Interrupted as exc:
+        print(f"acrobike: {exc} (Ctrl-C); no trace was written", file=sys.stderr)
+        return 130
+    except KeyboardInterrupt:
+        print("acrobike: interrupted (Ctrl-C); no trace was written", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

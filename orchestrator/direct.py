@@ -20,6 +20,7 @@ from motor import DCMotorDrive, MotorParams
 from plant import BicyclePlant, PlantParams
 
 from .disturbance import Pulse
+from .interrupt import Interrupted
 
 RECORD_DTYPE = np.dtype(
     [
@@ -84,10 +85,11 @@ class Setup:
     max_substep: float = 1e-4
 
 
-def simulate_direct(setup: Setup, progress=None) -> np.ndarray:
+def simulate_direct(setup: Setup, progress=None, stop=None) -> np.ndarray:
     """Run the setup in-process; returns a structured array of RECORD_DTYPE rows.
 
-    ``progress``, if given, is called with the fraction done from time to time.
+    ``progress``, if given, is called with the fraction done from time to time; ``stop``, if
+    given, at each output instant: when it returns true the run ends with Interrupted.
     """
     rates = setup.rates
     h = rates.base
@@ -122,6 +124,8 @@ def simulate_direct(setup: Setup, progress=None) -> np.ndarray:
                 tau, i_a, v_a = drive.tau, drive.i_a, drive.v_a
         tau_d = setup.disturbance(t)
         if k % n_out == 0:
+            if stop is not None and stop():
+                raise Interrupted(t)
             rows[r] = (t, math.degrees(x[0]), math.degrees(x[1]), x[2], x[3], tau, tau_ref, tau_d, ctrl.mode,
                        plant.at_limit_b, plant.at_limit_p, i_a, v_a)
             r += 1

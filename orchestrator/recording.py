@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -15,13 +16,22 @@ def columns(rows: np.ndarray, with_motor: bool) -> list[str]:
 
 
 def write_csv(path: Path, rows: np.ndarray, with_motor: bool) -> Path:
-    """Write the recorded rows; integer columns as integers, the rest with 12 significant digits."""
+    """Write the recorded rows; integer columns as integers, the rest with 12 significant digits.
+
+    Written to a temporary file beside ``path`` and renamed: ``path`` is either the old file or
+    the complete new one, never a part.
+    """
     names = columns(rows, with_motor)
     fmt = ["%d" if rows.dtype[n].kind == "i" else "%.12g" for n in names]
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     table = np.column_stack([rows[n] for n in names])
-    np.savetxt(path, table, fmt=fmt, delimiter=",", header=",".join(names), comments="")
+    tmp = path.with_name(f".{path.name}.partial")
+    try:
+        np.savetxt(tmp, table, fmt=fmt, delimiter=",", header=",".join(names), comments="")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
     return path
 
 

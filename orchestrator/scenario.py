@@ -16,13 +16,24 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from plant import BicyclePlant
+
 from .direct import Rates, Setup, base_steps
 from .disturbance import Pulse
 from .parameters import controller_from, motor_from, parameter_table, plant_from, resolve_name
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
+
+
+def parse_value(raw: str, text: str) -> Any:
+    """A ``--set`` value as in a scenario file: a number (``2``, ``0.5``, ``1e-3``, ``inf``) or true/false."""
+    try:
+        return tomllib.loads(f"value = {raw.strip()}")["value"]
+    except tomllib.TOMLDecodeError:
+        raise ValueError(f"--set {text!r}: value {raw!r} is not a number or true/false") from None
 SYSTEMS = {"ideal": ("controller", "plant"), "motor": ("controller", "motor", "plant")}
 PHYSICAL_PLANT_NAMES = [n for n in parameter_table("plant") if n in parameter_table("controller")]  # the model
+GAIN_NAMES = {prefix: [f"{prefix}_{i}" for i in range(1, 5)] for prefix in ("K", "K_pfl")}
 
 
 @dataclass
@@ -52,18 +63,21 @@ class Scenario:
             if instance not in new.instances:
                 raise ValueError(f"unknown instance {instance!r} in --set {text!r}; this system has "
                                  f"{', '.join(new.instances)}")
-            try:
-                value = float(raw)
-            except ValueError:
-                raise ValueError(f"--set {text!r}: value {raw!r} is not a number") from None
-            si_name, si_value = resolve_name(instance, name, value)
+            si_name, si_value = resolve_name(instance, name, parse_value(raw, text))
             new.params[instance][si_name] = si_value
         new.check()
         return new
 
     def check(self) -> None:
-        """Raise ValueError if a parameter is unknown or out of range, or a rate ratio not an integer."""
-        self.to_setup()
+        """Raise ValueError if a parameter is unknown or out of range, a given gain unused, or a rate
+        ratio not an integer."""
+        controller = self.params["controller"]
+        for prefix, names in GAIN_NAMES.items():
+            given = [n for n in names if n in controller]
+            if given and controller.get(f"design_{prefix}", True):
+                raise ValueError(f"controller.{given[0]} is used only with controller.design_{prefix} = false")
+        setup = self.to_setup()
+        BicyclePlant(setup.plant, setup.limit_model, setup.max_substep).reset(*setup.x0)  # initial state within limits
         for block in ("plant", "motor", "controller", "output"):
             self.rates.ratio(block)
         base_steps(self.stop_time, self.rates.base, "stop_time")

@@ -14,6 +14,10 @@ from pathlib import Path
 from fmpy.ssp.ssd import read_ssd
 from lxml import etree
 
+from fmus.modeldescription import xml_double
+
+from .parameters import parameters
+
 SYSTEM_DIR = Path(__file__).parent / "systems"
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -44,12 +48,13 @@ def _ssv(tag: str) -> str:
     return f"{{{NS['ssv']}}}{tag}"
 
 
-def _value(value) -> tuple[str, str]:
-    if isinstance(value, bool):
-        return "Boolean", "true" if value else "false"
-    if isinstance(value, int):
-        return "Integer", str(value)
-    return "Real", repr(float(value))
+def _value(kind: str, value) -> str:
+    """The SSV text of a value of the FMU's declared type."""
+    if kind == "Boolean":
+        return "true" if value else "false"
+    if kind == "Integer":
+        return str(int(value))
+    return xml_double(value)
 
 
 def make_ssp(scenario, fmu_dir: Path, out: Path) -> Path:
@@ -65,10 +70,11 @@ def make_ssp(scenario, fmu_dir: Path, out: Path) -> Path:
         values = etree.SubElement(binding, f"{{{NS['ssd']}}}ParameterValues")
         pset = etree.SubElement(values, _ssv("ParameterSet"), version="1.0", name=f"{scenario.name}.{name}")
         params = etree.SubElement(pset, _ssv("Parameters"))
+        declared = parameters(name)
         for pname, pvalue in scenario.fmu_parameters(name).items():
-            kind, text = _value(pvalue)
+            kind = declared[pname]["type"]
             p = etree.SubElement(params, _ssv("Parameter"), name=pname)
-            etree.SubElement(p, _ssv(kind), value=text)
+            etree.SubElement(p, _ssv(kind), value=_value(kind, pvalue))
         comp.insert(list(comp).index(comp.find("ssd:Annotations", NS)), bindings)
     experiment = root.find("ssd:DefaultExperiment", NS)
     experiment.set("stopTime", repr(scenario.stop_time))

@@ -7,8 +7,10 @@ from dataclasses import dataclass, field, fields, replace
 from typing import Any, Mapping
 
 
-def _p(default: float, unit: str, description: str, source: str = "") -> Any:
-    return field(default=default, metadata={"unit": unit, "description": description, "source": source})
+def _p(default: float, unit: str, description: str, source: str, bounds: tuple[float, float]) -> Any:
+    """A field with its unit, description, source and bounds [min, max] (also the FMU's min/max)."""
+    return field(default=default, metadata={"unit": unit, "description": description, "source": source,
+                                            "min": bounds[0], "max": bounds[1]})
 
 
 @dataclass(frozen=True)
@@ -38,41 +40,34 @@ class PlantParams:
     ``J_rotor > 0`` its kinetic energy ½·J_rotor·(θ̇b + R·θ̇p)² is added to M(θ).
     """
 
-    m_b: float = _p(31.118, "kg", "bicycle mass", "listings Sec. 4.1.7 (Table 2.1: 31.12)")
-    m_p: float = _p(5.0, "kg", "pendulum mass", "Table 2.1")
-    r_b: float = _p(0.4, "m", "distance ground joint to bicycle centre of mass", "Table 2.1")
-    r_p: float = _p(0.2, "m", "distance actuator joint to pendulum centre of mass", "Table 2.1")
-    l: float = _p(0.72, "m", "height of the bicycle (first link length)", "Table 2.1")
-    I_b: float = _p(0.0, "kg.m2", "bicycle inertia about its centre of mass", "Eq. 3.11")
-    I_p: float = _p(0.0, "kg.m2", "pendulum inertia about its centre of mass", "Eq. 3.11")
-    g: float = _p(9.81, "m/s2", "gravitational acceleration", "listings Sec. 4.1.7")
-    J_rotor: float = _p(0.0, "kg.m2", "motor rotor inertia added to M (0: not modelled)", "Table 2.2: 750 g cm2")
-    gear_ratio: float = _p(72.0, "1", "gear ratio between rotor and pendulum (with J_rotor)", "Sec. 2.4")
-    theta_b_lim: float = _p(math.radians(30.0), "rad", "bicycle tilt limit (symmetric)", "Sec. 2.1")
-    theta_p_lim: float = _p(math.radians(110.0), "rad", "pendulum limit relative to the frame", "Sec. 2.1")
-    hyst_on: float = _p(0.01, "rad", "limit detection on, distance before the limit", "Sec. 3.6")
-    hyst_off: float = _p(0.02, "rad", "limit detection off, distance under the limit", "Sec. 3.6")
+    m_b: float = _p(31.118, "kg", "bicycle mass", "listings Sec. 4.1.7 (Table 2.1: 31.12)", (1e-3, 1e3))
+    m_p: float = _p(5.0, "kg", "pendulum mass", "Table 2.1", (1e-3, 1e3))
+    r_b: float = _p(0.4, "m", "distance ground joint to bicycle centre of mass", "Table 2.1", (1e-3, 10.0))
+    r_p: float = _p(0.2, "m", "distance actuator joint to pendulum centre of mass", "Table 2.1", (1e-3, 10.0))
+    l: float = _p(0.72, "m", "height of the bicycle (first link length)", "Table 2.1", (1e-3, 10.0))
+    I_b: float = _p(0.0, "kg.m2", "bicycle inertia about its centre of mass", "Eq. 3.11", (0.0, 1e3))
+    I_p: float = _p(0.0, "kg.m2", "pendulum inertia about its centre of mass", "Eq. 3.11", (0.0, 1e3))
+    g: float = _p(9.81, "m/s2", "gravitational acceleration", "listings Sec. 4.1.7", (1e-3, 100.0))
+    J_rotor: float = _p(0.0, "kg.m2", "motor rotor inertia added to M (0: not modelled)", "Table 2.2: 750 g cm2",
+                        (0.0, 1.0))
+    gear_ratio: float = _p(72.0, "1", "gear ratio between rotor and pendulum (with J_rotor)", "Sec. 2.4", (1e-3, 1e4))
+    theta_b_lim: float = _p(math.radians(30.0), "rad", "bicycle tilt limit (symmetric)", "Sec. 2.1", (1e-3, 1.5))
+    theta_p_lim: float = _p(math.radians(110.0), "rad", "pendulum limit relative to the frame", "Sec. 2.1", (1e-3, 3.1))
+    hyst_on: float = _p(0.01, "rad", "limit detection on, distance before the limit", "Sec. 3.6", (0.0, 0.1))
+    hyst_off: float = _p(0.02, "rad", "limit detection off, distance under the limit", "Sec. 3.6", (1e-4, 0.2))
 
     def __post_init__(self) -> None:
         self.validate()
 
     def validate(self) -> None:
-        """Raise ValueError naming the first parameter that is physically meaningless."""
+        """Raise ValueError naming the first parameter outside its bounds, or an inconsistent pair."""
         for f in fields(self):
             value = getattr(self, f.name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value):
-                raise ValueError(f"plant parameter {f.name} must be a finite number, got {value!r}")
-        for name in ("m_b", "m_p", "r_b", "r_p", "l", "g", "gear_ratio"):
-            if getattr(self, name) <= 0.0:
-                raise ValueError(f"plant parameter {name} must be > 0, got {getattr(self, name)!r}")
-        for name in ("I_b", "I_p", "J_rotor"):
-            if getattr(self, name) < 0.0:
-                raise ValueError(f"plant parameter {name} must be >= 0, got {getattr(self, name)!r}")
-        if not 0.0 < self.theta_b_lim < math.pi / 2:
-            raise ValueError(f"plant parameter theta_b_lim must be in (0, pi/2) rad, got {self.theta_b_lim!r}")
-        if not 0.0 < self.theta_p_lim < math.pi:
-            raise ValueError(f"plant parameter theta_p_lim must be in (0, pi) rad, got {self.theta_p_lim!r}")
-        if not 0.0 <= self.hyst_on < self.hyst_off:
+            lo, hi = f.metadata["min"], f.metadata["max"]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not lo <= value <= hi:
+                raise ValueError(f"plant parameter {f.name} = {value!r} {f.metadata['unit']} is outside its "
+                                 f"bounds [{lo!r}, {hi!r}]")
+        if not self.hyst_on < self.hyst_off:
             raise ValueError(
                 f"plant parameters need 0 <= hyst_on < hyst_off, got hyst_on={self.hyst_on!r}, hyst_off={self.hyst_off!r}"
             )
@@ -94,9 +89,10 @@ class PlantParams:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @staticmethod
-    def field_info() -> list[tuple[str, float, str, str, str]]:
-        """(name, default, unit, description, source) for every field, in declaration order."""
+    def field_info() -> list[tuple[str, float, str, str, str, float, float]]:
+        """(name, default, unit, description, source, min, max) for every field, in declaration order."""
         return [
-            (f.name, f.default, f.metadata["unit"], f.metadata["description"], f.metadata["source"])
+            (f.name, f.default, f.metadata["unit"], f.metadata["description"], f.metadata["source"],
+             f.metadata["min"], f.metadata["max"])
             for f in fields(PlantParams)
         ]

@@ -11,6 +11,9 @@ from .limits import LIMIT_LAWS, LIMIT_MODELS
 from .params import PlantParams
 
 _MAX_EVENTS_PER_SUBSTEP = 8
+#: Bounds of ``max_substep`` [s] and the most RK4 sub-steps one ``step`` may take: no call runs unbounded.
+MAX_SUBSTEP_BOUNDS = (1e-7, 0.1)
+MAX_SUBSTEPS_PER_STEP = 100_000
 
 
 class BicyclePlant:
@@ -31,14 +34,16 @@ class BicyclePlant:
     limit_model : {"thesis", "contact", "none"}
         How the angular limits act (plant.limits).
     max_substep : float
-        Longest internal RK4 step, s.
+        Longest internal RK4 step, s, within ``MAX_SUBSTEP_BOUNDS``. A step that would need more
+        than ``MAX_SUBSTEPS_PER_STEP`` sub-steps is refused (ValueError).
     """
 
     def __init__(self, params: PlantParams | None = None, limit_model: str = "thesis", max_substep: float = 1e-4):
         if limit_model not in LIMIT_MODELS:
             raise ValueError(f"unknown limit_model {limit_model!r}; choose one of {', '.join(LIMIT_MODELS)}")
-        if not (math.isfinite(max_substep) and max_substep > 0.0):
-            raise ValueError(f"max_substep must be > 0 s, got {max_substep!r}")
+        lo, hi = MAX_SUBSTEP_BOUNDS
+        if not lo <= max_substep <= hi:
+            raise ValueError(f"plant parameter max_substep = {max_substep!r} s is outside its bounds [{lo!r}, {hi!r}]")
         self.params = params if params is not None else PlantParams()
         self.model = Acrobot(self.params)
         self.limit_model = limit_model
@@ -121,6 +126,9 @@ class BicyclePlant:
         if not math.isfinite(tau_d):
             raise ValueError(f"input tau_d must be finite, got {tau_d!r}")
         n = max(1, math.ceil(h / self.max_substep - 1e-9))
+        if n > MAX_SUBSTEPS_PER_STEP:
+            raise ValueError(f"a step of {h!r} s would need {n} RK4 sub-steps of at most max_substep = "
+                             f"{self.max_substep!r} s; at most {MAX_SUBSTEPS_PER_STEP} are allowed per step")
         dt = h / n
         tau, tau_d = float(tau), float(tau_d)
         for _ in range(n):
@@ -203,6 +211,8 @@ class BicyclePlant:
             margin = (abs(x0[j + 2]) + abs(x1[j + 2])) * T
             if abs(p1) < lim - margin and abs(p0) < lim - margin:
                 continue
+            if not math.isfinite(x1[0] + x1[1] + x1[2] + x1[3]):  # NaN or inf never pass the test above
+                raise ValueError(f"the state became non-finite within a sub-step of {T!r} s: {x1!r}")
             if f1 is None:
                 f1 = self._deriv(x1, tau, tau_d)
             for side in (1, -1):

@@ -1,10 +1,8 @@
-"""Session fixtures for the FMU tests: the three FMUs, built once, and a clean exit."""
+"""Session fixtures for the FMU tests: the three FMUs, built once."""
 
 from __future__ import annotations
 
-import gc
 import os
-import sys
 from pathlib import Path
 
 import pytest
@@ -53,8 +51,41 @@ def load(fmu_paths):
         f.close()
 
 
-def pytest_sessionfinish(session, exitstatus):
-    """After all instances are freed, shut the pythonfmu binaries down (pythonfmu issue #229)."""
-    if "fmus.host" in sys.modules:
-        gc.collect()
-        sys.modules["fmus.host"].finalize_pythonfmu_libraries()
+@pytest.fixture(scope="session")
+def chost(tmp_path_factory) -> Path:
+    """fmus/examples/chost.c, compiled: a C host that calls only standard FMI functions."""
+    import shutil
+    import subprocess
+
+    import fmpy
+
+    import fmus
+
+    cc = shutil.which("cc")
+    if cc is None:
+        pytest.fail("no C compiler (cc) on this system; the FMUs' export library needs one too")
+    exe = tmp_path_factory.mktemp("chost") / "chost"
+    source = Path(fmus.__file__).parent / "examples" / "chost.c"
+    include = Path(fmpy.__file__).parent / "c-code"
+    subprocess.run([cc, "-O2", "-Wall", f"-I{include}", "-o", str(exe), str(source), "-ldl", "-lm"], check=True)
+    return exe
+
+
+def run_children(args_list, timeout=120, parallel=4):
+    """Run each argument list as a child process with piped stdout/stderr, a few at a time;
+    returns the CompletedProcess objects in order."""
+    import subprocess
+    from concurrent.futures import ThreadPoolExecutor
+
+    def run(args):
+        return subprocess.run(args, capture_output=True, text=True, timeout=timeout)
+
+    with ThreadPoolExecutor(parallel) as pool:
+        return list(pool.map(run, args_list))
+
+
+def last_error(f) -> str:
+    """The text of the last ERROR or DISCARD message an fmus.Fmu instance logged."""
+    errors = [m for m in f.log if m[1] in ("ERROR", "DISCARD")]
+    assert errors, f.log
+    return errors[-1][3]

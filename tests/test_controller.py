@@ -117,7 +117,7 @@ def test_supervisor_engages_in_roa_and_stays_in_workspace():
 
 
 def test_lai_switches_to_law_2_by_eq_4_19():
-    c = ControllerParams(strategy="lai", beta_1=1e-3, beta_2=1e-3, roa_b=1e-4, roa_p=1e-4)
+    c = ControllerParams(strategy="lai", balance=False)
     s = Supervisor(c)
     low = (math.pi, 0.0, 0.0, 0.0)  # hanging: E − E0 = −2U0 < 0, so the Eq. 4.19 function is negative
     assert laws.lai_denominator(MODEL, low, c) <= c.zeta
@@ -147,14 +147,39 @@ def test_output_is_held_between_samples_and_fractional_steps_agree():
     assert all(held.do_step(k * 1e-4, 1e-4, trajectory(k * 1e-4)) == first for k in range(1, 10))
 
 
-def test_step_longer_than_sample_period_is_refused():
-    with pytest.raises(ValueError, match="longer than the controller sample period"):
-        Supervisor().do_step(0.0, 2e-3, (0.0, 0.0, 0.0, 0.0))
+def test_a_long_step_samples_at_every_instant_it_spans_with_the_inputs_held():
+    """One 7 ms step = seven 1 ms steps with the same held input (Lai: the mode evolves per sample)."""
+    x = (0.3, 0.1, 0.5, 1.0)
+    one, seven = Supervisor(ControllerParams(strategy="kobayashi")), Supervisor(ControllerParams(strategy="kobayashi"))
+    tau = one.do_step(0.0, 7e-3, x)
+    for n in range(7):
+        tau_n = seven.do_step(n * 1e-3, 1e-3, x)
+    assert (tau, one.mode, one.get_state()) == (tau_n, seven.mode, seven.get_state())
+    assert one.do_step(7e-3, 2.5e-3, x) == seven.do_step(7e-3, 2.5e-3, x)  # not a whole number of samples
+    assert one.get_state()[4] == 10  # samples at 7, 8, 9 ms: the next is at 10 ms
+
+
+def test_a_step_spanning_more_samples_than_allowed_is_refused():
+    from controller.supervisor import MAX_SAMPLES_PER_STEP
+
+    s = Supervisor(ControllerParams(sample_period=1e-6))
+    with pytest.raises(ValueError, match=f"spans {MAX_SAMPLES_PER_STEP + 1} samples"):
+        s.do_step(0.0, (MAX_SAMPLES_PER_STEP + 1) * 1e-6, (0.0, 0.0, 0.0, 0.0))
+    assert s.get_state() == Supervisor(ControllerParams(sample_period=1e-6)).get_state()
+
+
+def test_balance_off_never_hands_over_to_lqr():
+    on, off = Supervisor(ControllerParams()), Supervisor(ControllerParams(balance=False))
+    x = (0.001, 0.002, 0.0, 0.0)  # inside the region of attraction
+    on.sample(0.0, x)
+    off.sample(0.0, x)
+    assert (on.mode, off.mode) == (MODE_BALANCE, MODE_SWING_UP_1)
 
 
 def test_torque_limit():
-    s = Supervisor(ControllerParams(strategy="lqr", tau_max=5.0))
+    s = Supervisor(ControllerParams(strategy="lqr", limit_torque=True, tau_max=5.0))
     assert s.sample(0.0, (0.01, 0.0, 0.0, 0.0)) == 5.0
+    assert Supervisor(ControllerParams(strategy="lqr", tau_max=5.0)).sample(0.0, (0.01, 0.0, 0.0, 0.0)) > 9.0
     assert Supervisor(ControllerParams(strategy="lqr")).sample(0.0, (0.01, 0.0, 0.0, 0.0)) == pytest.approx(9.7563, abs=1e-3)
 
 
@@ -165,7 +190,8 @@ def test_gains_are_computed_from_the_plant_model():
 
 
 @pytest.mark.parametrize("change, message", [({"strategy": "pid"}, "strategy"), ({"zeta": 1.0}, "zeta"),
-                                             ({"sample_period": 0.0}, "sample_period"),
+                                             ({"sample_period": 0.0}, "sample_period = 0.0 s is outside its bounds"),
+                                             ({"tau_max": 0.0}, "tau_max"), ({"balance": 1}, "balance"),
                                              ({"kq": 1.0}, "unknown controller parameter 'kq'")])
 def test_bad_controller_parameters(change, message):
     with pytest.raises(ValueError, match=message):

@@ -20,7 +20,7 @@ def run(controller, x0_deg, stop_time=5.0, **kw):
 
 def pd_only(kp, zeta=0.2):
     """PFL PD (Eq. 4.35, u0 = 0) with the balance controller kept out of reach."""
-    return ControllerParams(strategy="pfl_pd", kp=kp, kd=zeta * 2 * math.sqrt(kp), roa_b=1e-12, roa_p=1e-12)
+    return ControllerParams(strategy="pfl_pd", kp=kp, kd=zeta * 2 * math.sqrt(kp), balance=False)
 
 
 def test_lqr_from_the_edge_of_its_region_of_attraction_stabilises_eq_4_18():

@@ -101,17 +101,20 @@ def test_build_refuses_a_file_as_output(tmp_path):
         build_all(f)
 
 
-def test_fmus_run_without_the_project_or_python_control(fmu_paths, tmp_path):
-    """In a process where plant, motor, controller and control cannot be imported, from another directory."""
+def test_fmus_run_without_the_project_python_control_or_pythonfmu(fmu_paths, tmp_path):
+    """In a process where plant, motor, controller, control and pythonfmu cannot be imported, from
+    another directory: the FMUs bring their own code and pythonfmu's runtime modules."""
     script = textwrap.dedent(f"""
         import sys
         class Block:
             def find_spec(self, name, path=None, target=None):
                 if name.split(".")[0] in ("plant", "motor", "controller", "control", "orchestrator"):
                     raise ImportError("blocked: " + name)
+                if name == "pythonfmu":  # as if not installed; the FMU's own copy may still load
+                    raise ImportError("blocked: " + name)
         sys.meta_path.insert(0, Block())
         sys.path.insert(0, {str(Path(fmus.build.__file__).parent.parent)!r})
-        from fmus.host import Fmu, finalize_pythonfmu_libraries
+        from fmus.host import Fmu
         paths = {dict((k, str(v)) for k, v in fmu_paths.items())!r}
         p = Fmu(paths["BicycleAcrobot"], "p").init({{"theta_b0": 0.005}})
         s = Fmu(paths["Supervisor"], "s").init({{"strategy": 5}})
@@ -130,7 +133,6 @@ def test_fmus_run_without_the_project_or_python_control(fmu_paths, tmp_path):
         print("ok", p.get("theta_b"))
         for f in (p, s, m):
             f.close()
-        finalize_pythonfmu_libraries()
     """)
     r = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr[-2000:]

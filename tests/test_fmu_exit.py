@@ -1,63 +1,60 @@
-"""A process that used the FMUs exits cleanly, every time (pythonfmu issue #229)."""
+"""Processes that used the FMUs exit cleanly, every time, calling nothing but standard FMI.
+
+Each child is a plain host (tests/hosts, fmpy only, or fmus/examples/chost.c) run with its
+stdout and stderr piped, as a test harness or a tool would run it.
+"""
 
 from __future__ import annotations
 
-import subprocess
+import os
 import sys
-import textwrap
+import zipfile
 from pathlib import Path
 
-import fmus
+import pytest
+from conftest import run_children
+from fmpy import read_model_description
 
+from fmus import host_env_lines
+
+HOSTS = Path(__file__).parent / "hosts"
 RUNS = 20
 
 
-def test_twenty_processes_exit_cleanly(fmu_paths, tmp_path):
-    """Each child runs plant + supervisor through fmpy and, if installed, through libcosim, then
-    calls fmus.finalize_pythonfmu_libraries() and exits normally."""
-    script = tmp_path / "child.py"
-    script.write_text(textwrap.dedent(f"""
-        import gc, sys
-        sys.path.insert(0, {str(Path(fmus.__file__).parent.parent)!r})
-        from fmus.host import Fmu, finalize_pythonfmu_libraries
-        PLANT, SUP = {str(fmu_paths["BicycleAcrobot"])!r}, {str(fmu_paths["Supervisor"])!r}
-        STATES = ("theta_b", "theta_p", "omega_b", "omega_p")
-        p = Fmu(PLANT, "p").init({{"theta_b0": 0.005, "theta_p0": 0.01}})
-        s = Fmu(SUP, "s").init()
-        t = 0.0
-        for k in range(100):
-            s.set(**dict(zip(STATES, p.get(*STATES))))
-            assert s.step(t, 1e-3) == 0
-            p.set(tau=s.get("tau_ref"))
-            assert p.step(t, 1e-3) == 0
-            t += 1e-3
-        vp = {{k: v.valueReference for k, v in p.vars.items()}}
-        vs = {{k: v.valueReference for k, v in s.vars.items()}}
-        p.close()
-        s.close()
-        try:
-            from libcosimpy.CosimExecution import CosimExecution
-            from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-            from libcosimpy.CosimSlave import CosimLocalSlave
-        except ImportError:
-            pass
-        else:
-            log_output_level(CosimLogLevel.ERROR)
-            ex = CosimExecution.from_step_size(step_size=1000000)
-            ip = ex.add_local_slave(CosimLocalSlave(fmu_path=PLANT, instance_name="plant"))
-            ic = ex.add_local_slave(CosimLocalSlave(fmu_path=SUP, instance_name="ctrl"))
-            for name in STATES:
-                ex.connect_real_variables(ip, vp[name], ic, vs[name])
-            ex.connect_real_variables(ic, vs["tau_ref"], ip, vp["tau"])
-            assert ex.simulate_until(target_time=100000000)
-            del ex
-            gc.collect()
-        assert len(finalize_pythonfmu_libraries()) >= 2
-        print("done", flush=True)
-    """))
-    codes = []
-    for _ in range(RUNS):
-        r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
-        codes.append((r.returncode, r.stdout.strip(), r.stderr[-500:]))
-    bad = [c for c in codes if c[0] != 0 or c[1] != "done"]
-    assert not bad, f"{len(bad)}/{RUNS} runs failed: {bad[:3]}"
+@pytest.mark.parametrize("mode", ["free", "keep"])
+def test_plain_fmpy_host_with_the_three_fmus_exits_cleanly(fmu_dir, mode):
+    """All three FMUs at once in a closed loop; then terminate and fmi2FreeInstance with the
+    library left loaded (free), or exit with the instances alive (keep)."""
+    results = run_children([[sys.executable, str(HOSTS / "three_fmus.py"), str(fmu_dir), mode]] * RUNS)
+    bad = [(r.returncode, r.stderr[-300:]) for r in results if r.returncode != 0 or not r.stdout.startswith("done")]
+    assert not bad, f"{len(bad)} of {RUNS} runs failed: {bad[:3]}"
+    assert len({r.stdout for r in results}) == 1  # and they all computed the same thing
+
+
+def test_unloading_the_library_after_free_exits_cleanly(fmu_dir):
+    """fmpy's freeInstance also unloads the library (dlclose); the library stays mapped."""
+    results = run_children([[sys.executable, str(HOSTS / "three_fmus.py"), str(fmu_dir), "unload"]] * 4)
+    assert [r.returncode for r in results] == [0] * 4, results[0].stderr[-300:]
+
+
+def test_c_host_exits_cleanly_without_any_non_standard_call(chost, fmu_paths, tmp_path):
+    import re
+
+    import fmus
+
+    source = (Path(fmus.__file__).parent / "examples" / "chost.c").read_text()
+    looked_up = re.findall(r"LOAD\(\w+TYPE, (\w+)\)|dlsym\(\w+, \"(\w+)\"\)", source)
+    assert looked_up and all(name.startswith("fmi2") for pair in looked_up for name in pair if name), looked_up
+    unzip = tmp_path / "fmu"
+    with zipfile.ZipFile(fmu_paths["BicycleAcrobot"]) as z:
+        z.extractall(unzip)
+    md = read_model_description(str(fmu_paths["BicycleAcrobot"]))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONPATH", "PYTHONHOME")}
+    env.update(line.split("=", 1) for line in host_env_lines())
+    args = [str(chost), str(unzip), "BicycleAcrobot", md.guid, "100", "0.001", str(vr["tau"]), str(vr["theta_p"])]
+    import subprocess
+
+    results = [subprocess.run(args, env=env, capture_output=True, text=True, timeout=60) for _ in range(10)]
+    assert [r.returncode for r in results] == [0] * 10, results[0].stderr[-500:]
+    assert len({r.stdout for r in results}) == 1

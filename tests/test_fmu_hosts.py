@@ -4,17 +4,14 @@ from __future__ import annotations
 
 import math
 import os
-import shutil
 import subprocess
 import zipfile
 from pathlib import Path
 
 import pytest
 
-import fmus
 from fmus import Fmu, host_env_lines
 
-CHOST = Path(fmus.__file__).parent / "examples" / "chost.c"
 PLANT_OUT = ("theta_b", "theta_p", "omega_b", "omega_p", "energy")
 
 
@@ -25,19 +22,6 @@ def test_host_env_lines():
     import numpy
 
     assert any(Path(numpy.__file__).is_relative_to(p) for p in lines[1].split("=", 1)[1].split(os.pathsep))
-
-
-@pytest.fixture(scope="module")
-def chost(tmp_path_factory):
-    import fmpy
-
-    cc = shutil.which("cc")
-    if cc is None:
-        pytest.skip("no C compiler (cc) on this system")
-    exe = tmp_path_factory.mktemp("chost") / "chost"
-    include = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run([cc, "-O2", "-Wall", f"-I{include}", "-o", str(exe), str(CHOST), "-ldl", "-lm"], check=True)
-    return exe
 
 
 def test_c_host_gets_the_same_numbers_as_fmpy(chost, fmu_paths, tmp_path):

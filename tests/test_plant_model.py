@@ -115,8 +115,8 @@ def test_parameters_table_2_1_and_units():
     assert math.degrees(p.theta_b_lim) == pytest.approx(30.0)
     assert math.degrees(p.theta_p_lim) == pytest.approx(110.0)
     assert (p.hyst_on, p.hyst_off) == (0.01, 0.02)
-    for name, _, unit, description, _ in PlantParams.field_info():
-        assert unit and description, name
+    for name, default, unit, description, _, lo, hi in PlantParams.field_info():
+        assert unit and description and lo <= default <= hi, name
 
 
 @pytest.mark.parametrize("change, message", [

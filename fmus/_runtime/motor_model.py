@@ -22,6 +22,8 @@ _OUTPUTS = {
 class Model:
     """Drive reset at the omega_p input's value; outputs are the drive's state after a step."""
 
+    OUTPUTS = ("tau", "i_a", "v_a", "omega_m")
+
     def __init__(self, v):
         control_mode = option(v, "control_mode", _MODE_NAMES)
         params = MotorParams(**{name: v[name] for name in _FIELDS}, control_mode=control_mode,
@@ -36,6 +38,11 @@ class Model:
         if name in CALCULATED:
             return getattr(self.drive.params, name)
         return _OUTPUTS[name](self.drive)
+
+    def outputs(self):
+        """The values of OUTPUTS."""
+        d = self.drive
+        return d.tau, d.i_a, d.v_a, d.omega_m
 
     def get_state(self):
         return self.drive.get_state()

@@ -21,6 +21,8 @@ _OUTPUTS = {
 class Model:
     """Parameters and initial state from the FMU's values; outputs are the state after a step."""
 
+    OUTPUTS = ("theta_b", "theta_p", "omega_b", "omega_p", "energy", "at_limit_b", "at_limit_p")
+
     def __init__(self, v):
         limit_model = option(v, "limit_model", _LIMIT_NAMES)
         params = PlantParams(**{name: v[name] for name in _FIELDS})
@@ -32,6 +34,11 @@ class Model:
 
     def output(self, name):
         return _OUTPUTS[name](self.plant)
+
+    def outputs(self):
+        """The values of OUTPUTS."""
+        p = self.plant
+        return (*p.x, p.energy, p.at_limit_b, p.at_limit_p)
 
     def get_state(self):
         return self.plant.get_state()

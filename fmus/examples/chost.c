@@ -88,8 +88,5 @@ int main(int argc, char **argv) {
     fflush(stdout);
     CHECK(fmi2Terminate(c));
     fmi2FreeInstance(c);
-    /* pythonfmu issue #229: shut the embedded interpreter down before exit */
-    void (*fin)(void) = (void (*)(void))dlsym(lib, "finalizePythonInterpreter");
-    if (fin) fin();
     return 0;
 }

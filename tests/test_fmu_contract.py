@@ -1,0 +1,209 @@
+"""What FMI 2.0 promises a host: the calling sequence, declared bounds, finite outputs,
+explicit switches, any communication step."""
+
+from __future__ import annotations
+
+import math
+import time
+import xml.etree.ElementTree as ET
+import zipfile
+
+import pytest
+from conftest import last_error
+from fmpy.fmi1 import FMICallException
+
+ERROR, DISCARD = 3, 2
+H = {"BicycleAcrobot": 1e-3, "DCMotorDrive": 1e-4, "Supervisor": 1e-3}
+MODELS = sorted(H)
+
+
+def _status(call, *args, **kwargs):
+    try:
+        call(*args, **kwargs)
+        return 0
+    except FMICallException as exc:
+        return exc.status
+
+
+# ----- point 7: the FMI 2.0 calling sequence ------------------------------------------------
+@pytest.mark.parametrize("model", MODELS)
+def test_calls_out_of_sequence_are_errors(load, model):
+    f = load(model).init()
+    fixed = {"BicycleAcrobot": "m_p", "DCMotorDrive": "L_a", "Supervisor": "kp"}[model]
+    assert _status(f.set, **{fixed: 1.0}) == ERROR
+    assert f"({fixed}) is a fixed parameter: set it before fmi2ExitInitializationMode" in last_error(f)
+    assert _status(f.fmu.setupExperiment, None, 0.0) == ERROR
+    assert "fmi2SetupExperiment is not allowed in step mode" in last_error(f)
+    assert _status(f.fmu.enterInitializationMode) == ERROR
+    assert "fmi2EnterInitializationMode is not allowed in step mode" in last_error(f)
+    assert f.step(0.0, H[model]) == 0  # none of these changed anything
+    f.fmu.terminate()
+    assert f.step(H[model], H[model]) == ERROR
+    assert "fmi2DoStep is not allowed in terminated" in last_error(f)
+    first_input = next(v.name for v in f.md.modelVariables if v.causality == "input")
+    assert _status(f.set, **{first_input: 0.0}) == ERROR
+    f.fmu.reset()  # back to instantiated: a new run is possible
+    f.init()
+    assert f.step(0.0, H[model]) == 0
+
+
+def test_a_fixed_parameter_set_during_initialisation_is_taken(load):
+    f = load("BicycleAcrobot")
+    f.fmu.setupExperiment(startTime=0.0)
+    f.set(theta_p0=0.25)  # instantiated
+    f.fmu.enterInitializationMode()
+    f.set(theta_b0=0.1)  # initialization mode
+    f.fmu.exitInitializationMode()
+    assert f.get("theta_b", "theta_p") == (0.1, 0.25)
+
+
+# ----- point 8: every parameter declared with bounds; no step runs unbounded ---------------
+@pytest.mark.parametrize("model", MODELS)
+def test_every_parameter_has_declared_bounds_around_its_start(fmu_paths, model):
+    with zipfile.ZipFile(fmu_paths[model]) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    for sv in root.find("ModelVariables"):
+        if sv.get("causality") != "parameter" or sv.find("Boolean") is not None:
+            continue
+        el = sv[0]
+        lo, hi, start = (float(el.get(k)) for k in ("min", "max", "start"))
+        assert math.isfinite(lo) and math.isfinite(hi) and lo <= start <= hi, (sv.get("name"), lo, start, hi)
+
+
+@pytest.mark.parametrize("model, values, h, text", [
+    ("BicycleAcrobot", {"max_substep": 1e-7}, 1.0, "would need 10000000 RK4 sub-steps"),
+    ("DCMotorDrive", {"T_s": 1e-6}, 1.0, "spans 1000000 current-loop samples"),
+    ("Supervisor", {"sample_period": 1e-6}, 1.0, "spans 1000000 samples"),
+])
+def test_a_step_that_would_need_too_many_sub_steps_is_refused_at_once(load, model, values, h, text):
+    f = load(model).init(values)
+    start = time.perf_counter()
+    assert f.step(0.0, h) == DISCARD
+    assert time.perf_counter() - start < 1.0
+    assert text in last_error(f) and "at most 100000" in last_error(f)
+    small = values.get("max_substep") or values.get("T_s") or values["sample_period"]
+    assert f.step(0.0, 100 * small) == 0
+
+
+# ----- point 9: every output finite ---------------------------------------------------------
+@pytest.mark.parametrize("model, inputs, text", [
+    ("DCMotorDrive", {"omega_p": 1e308}, "output tau would be -inf"),
+    ("BicycleAcrobot", {"tau": 1e300}, "the state became non-finite"),
+    ("BicycleAcrobot", {"tau": 1e300, "limit_model": 0}, "output theta_b would be nan"),
+])
+def test_a_step_that_would_give_a_non_finite_output_is_discarded(load, model, inputs, text):
+    parameters = {k: v for k, v in inputs.items() if k == "limit_model"}
+    inputs = {k: v for k, v in inputs.items() if k != "limit_model"}
+    f = load(model).init(parameters)
+    h = H[model]
+    assert f.step(0.0, h) == 0
+    outs = [v.name for v in f.md.modelVariables if v.causality == "output" and v.type == "Real"]
+    before = f.get(*outs)
+    f.set(**inputs)
+    assert f.step(h, h) == DISCARD
+    message = last_error(f)
+    assert text in message, message
+    assert f.get(*outs) == before
+    assert all(math.isfinite(v) for v in before)
+    f.set(**{name: 0.0 for name in inputs})
+    assert f.step(h, h) == 0  # from the kept state, at the kept time
+
+
+# ----- point 10: explicit switches ------------------------------------------------------------
+def test_balance_and_torque_limit_are_explicit_switches(load):
+    inside = {"theta_b": 0.001, "theta_p": 0.002, "omega_b": 0.0, "omega_p": 0.0}  # in the region of attraction
+    modes = {}
+    for balance in (True, False):
+        f = load("Supervisor").init({"balance": balance})
+        f.set(**inside)
+        assert f.step(0.0, 1e-3) == 0
+        modes[balance] = f.get("mode")
+    assert modes == {True: 3, False: 1}
+    f = load("Supervisor").init({"strategy": 1, "limit_torque": True, "tau_max": 5.0})
+    f.set(theta_b=0.05)
+    assert f.step(0.0, 1e-3) == 0 and f.get("tau_ref") == 5.0
+    g = load("Supervisor").init({"strategy": 1, "tau_max": 5.0})  # limit_torque false: no clipping
+    g.set(theta_b=0.05)
+    assert g.step(0.0, 1e-3) == 0 and g.get("tau_ref") > 40.0
+
+
+def test_the_region_of_attraction_cannot_be_abused_as_a_switch(load):
+    f = load("Supervisor")
+    f.fmu.setupExperiment(startTime=0.0)
+    f.fmu.enterInitializationMode()
+    assert _status(f.set, roa_b=math.radians(1e-9)) == ERROR
+    assert "outside its bounds" in last_error(f)
+
+
+# ----- point 11: any communication step -----------------------------------------------------
+@pytest.mark.parametrize("model", MODELS)
+def test_simulate_fmu_with_its_defaults_reaches_the_stop_time(fmu_paths, model):
+    import fmpy
+
+    messages = []
+    result = fmpy.simulate_fmu(str(fmu_paths[model]), logger=lambda *m: messages.append(m))
+    stop = fmpy.read_model_description(str(fmu_paths[model])).defaultExperiment.stopTime
+    assert result["time"][-1] == pytest.approx(float(stop)) and len(result) > 100
+    assert messages == []
+
+
+def test_the_supervisor_samples_inside_long_and_uneven_steps(load):
+    """Steps of 2.5, 0.5, 7 and 1 ms give the samples of 1 ms steps at every n*sample_period."""
+    x = {"theta_b": 0.3, "theta_p": 0.1, "omega_b": 0.5, "omega_p": 1.0}
+    uneven, regular = load("Supervisor").init({"strategy": 3}), load("Supervisor").init({"strategy": 3})
+    uneven.set(**x)
+    regular.set(**x)
+    t = 0.0
+    for h in (2.5e-3, 0.5e-3, 7e-3, 1e-3):
+        assert uneven.step(t, h) == 0
+        t += h
+    for k in range(11):
+        assert regular.step(k * 1e-3, 1e-3) == 0
+    assert uneven.get("tau_ref", "mode") == regular.get("tau_ref", "mode")
+
+
+def test_variable_steps_of_the_plant_and_the_drive(load):
+    from plant import BicyclePlant
+
+    f = load("BicycleAcrobot").init({"theta_p0": 0.5})
+    ref = BicyclePlant()
+    ref.reset(0.0, 0.5)
+    t = 0.0
+    for h in (1e-4, 3.7e-4, 1.3e-3, 2e-3, 5e-5):
+        f.set(tau=20.0)
+        assert f.step(t, h) == 0
+        ref.step(h, 20.0)
+        t += h
+    assert f.get("theta_b", "theta_p", "omega_b", "omega_p") == ref.x
+    d = load("DCMotorDrive").init()
+    d.set(tau_ref=5.0)
+    t = 0.0
+    for h in (1e-4, 5e-4, 5e-5, 5e-5, 2.5e-5, 2.5e-5, 2.5e-5):  # multiples and fractions of T_s
+        assert d.step(t, h) == 0
+        t += h
+    assert d.step(t, 1.5e-4) == DISCARD
+    assert "neither an integer multiple nor an integer fraction of T_s" in last_error(d)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_variable_communication_steps_are_declared(fmu_paths, model):
+    with zipfile.ZipFile(fmu_paths[model]) as z:
+        cs = ET.fromstring(z.read("modelDescription.xml")).find("CoSimulation")
+    assert cs.get("canHandleVariableCommunicationStepSize") == "true"
+
+
+def test_a_wrong_guid_is_refused_at_instantiation(fmu_paths, tmp_path):
+    import zipfile as zf
+
+    from fmpy.fmi2 import FMU2Slave
+
+    from fmus.host import make_callbacks
+
+    with zf.ZipFile(fmu_paths["BicycleAcrobot"]) as z:
+        z.extractall(tmp_path)
+    log = []
+    f = FMU2Slave(guid="{00000000-0000-0000-0000-000000000001}", unzipDirectory=str(tmp_path),
+                  modelIdentifier="BicycleAcrobot", instanceName="wrong")
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        f.instantiate(callbacks=make_callbacks(log))
+    assert "GUID {00000000-0000-0000-0000-000000000001} does not match this FMU's" in log[-1][3]

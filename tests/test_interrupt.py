@@ -1,0 +1,59 @@
+"""Ctrl-C: in `acrobike run` (through the FMUs) and in a plain fmpy host stepping an FMU."""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+HOSTS = Path(__file__).parent / "hosts"
+
+
+def _interrupt(args, delays, ready, cwd=ROOT):
+    """Start one child per delay, send each SIGINT ``delay`` s after it printed ``ready`` on
+    stderr (stdout for the host scripts); returns the CompletedProcess-like (rc, out, err)."""
+    children = []
+    for delay in delays:
+        p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd)
+        children.append((p, delay))
+    results = []
+    for p, delay in children:
+        stream = p.stdout if ready == "stdout" else None
+        if stream is not None:
+            stream.readline()
+        else:
+            time.sleep(2.0)  # the CLI: past start-up, inside the co-simulation
+        time.sleep(delay)
+        p.send_signal(signal.SIGINT)
+    for p, _ in children:
+        try:
+            out, err = p.communicate(timeout=30)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            out, err = p.communicate()
+            err += "\n(timed out: the interrupt was lost)"
+        results.append((p.returncode, out, err))
+    return results
+
+
+def test_ctrl_c_during_acrobike_run_frees_the_fmus_and_exits_130(fmu_dir, tmp_path):
+    out = tmp_path / "results"
+    args = [sys.executable, "-m", "orchestrator", "--fmu-dir", str(fmu_dir), "run", "fig4_24", "--stop-time", "60",
+            "--out", str(out)]
+    for rc, stdout, stderr in _interrupt(args, [0.0, 0.7, 1.4], ready="stderr"):
+        lines = [line for line in stderr.replace("\r", "\n").splitlines() if line.strip() and "[" not in line[:1]]
+        assert rc == 130, (rc, stderr[-1000:])
+        assert len(lines) == 1 and lines[0].startswith("acrobike: interrupted at t = "), stderr[-1000:]
+        assert "Traceback" not in stderr and stdout == ""
+    assert not out.exists() or list(out.iterdir()) == []  # no trace, complete or partial
+
+
+def test_ctrl_c_in_a_plain_fmpy_host_reaches_the_host(fmu_dir):
+    """The KeyboardInterrupt is raised in the host's code, the FMU keeps working, exit is clean."""
+    args = [sys.executable, str(HOSTS / "interrupt.py"), str(fmu_dir)]
+    for rc, stdout, stderr in _interrupt(args, [0.3, 0.9], ready="stdout"):
+        assert rc == 0, (rc, stderr[-1000:])
+        assert "it still steps" in stdout, (stdout, stderr[-500:])

@@ -1,0 +1,103 @@
+"""The master and the CLI through the FMUs: parameters in their declared types, gains that follow
+the plant, and the FMU's own reason when it refuses."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestrator.parameters import parameters
+from orchestrator.run import simulate
+from orchestrator.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+ANGLES = ("theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau", "tau_ref")
+
+
+def _max_difference(a, b):
+    return max(float(np.max(np.abs(a[c] - b[c]))) for c in ANGLES)
+
+
+def test_gains_follow_the_plant_through_the_fmus(fmu_dir):
+    """fig4_04 with an 8 kg pendulum: the Supervisor FMU designs its gains for it (Eq. 4.14-4.16)
+    at initialisation, so the co-simulation balances as the direct simulation does."""
+    scenario = load_scenario("fig4_04").with_set(["plant.m_p=8"])
+    scenario.stop_time = 2.0
+    direct = simulate(scenario, direct=True)
+    cosim = simulate(scenario, fmu_dir=fmu_dir)
+    assert _max_difference(direct, cosim) <= 1e-9
+    assert abs(cosim["theta_b_deg"][-1]) < 0.05 and cosim["mode"][-1] == 3  # balanced
+
+
+def test_the_fmus_gains_are_python_controls_lqr(load):
+    import control
+
+    from plant import Acrobot, PlantParams, linearize_pfl, linearize_upright
+
+    f = load("Supervisor").init({"m_p": 8.0, "l": 0.8})
+    model = Acrobot(PlantParams(m_p=8.0, l=0.8))
+    for prefix, linearize, q in (("K", linearize_upright, 0.1), ("K_pfl", linearize_pfl, 1000.0)):
+        A, B = linearize(model)
+        K, _, _ = control.lqr(A, B, q * np.eye(4), np.eye(1))
+        got = np.array(f.get(*(f"{prefix}_active_{i}" for i in range(1, 5))))
+        assert np.allclose(got, K.ravel(), rtol=1e-9, atol=0.0), (prefix, got, K)
+
+
+def test_given_gains_are_used_when_design_is_off(fmu_dir):
+    gains = ["controller.design_K=false", "controller.K_1=-1100", "controller.K_2=-60", "controller.K_3=-250",
+             "controller.K_4=-20"]
+    scenario = load_scenario("fig4_04").with_set(gains)
+    scenario.stop_time = 0.3
+    direct, cosim = simulate(scenario, direct=True), simulate(scenario, fmu_dir=fmu_dir)
+    assert _max_difference(direct, cosim) <= 1e-9
+    assert direct["tau_ref"][0] == pytest.approx(1100 * np.radians(-0.6) + 60 * np.radians(1.2), rel=1e-12)
+
+
+def _non_default(instance, name):
+    v = parameters(instance)[name]
+    if v["type"] == "Boolean":
+        return "false" if v["start"] else "true"
+    return str(v["max"] if v["start"] != v["max"] else v["min"])
+
+
+INTEGER_AND_BOOLEAN = [(i, n) for i in ("plant", "motor", "controller") for n, v in parameters(i).items()
+                       if v["type"] in ("Integer", "Boolean")]
+
+
+@pytest.mark.parametrize("instance, name", INTEGER_AND_BOOLEAN)
+def test_every_integer_and_boolean_parameter_can_be_set_through_the_fmus(fmu_dir, instance, name):
+    """The master writes each parameter with the FMU's declared type; the run equals --direct."""
+    scenario = load_scenario("default").with_set([f"{instance}.{name}={_non_default(instance, name)}"])
+    scenario.stop_time = 0.05
+    direct, cosim = simulate(scenario, direct=True), simulate(scenario, fmu_dir=fmu_dir)
+    assert _max_difference(direct, cosim) <= 1e-9
+    assert np.array_equal(direct["mode"], cosim["mode"])
+
+
+def acrobike(*args):
+    return subprocess.run([sys.executable, "-m", "orchestrator", *args], capture_output=True, text=True, cwd=ROOT,
+                          timeout=300)
+
+
+def test_integer_parameters_from_the_command_line(fmu_dir, tmp_path):
+    r = acrobike("--fmu-dir", str(fmu_dir), "run", "fig4_24", "--set", "controller.strategy=2", "--set",
+                 "plant.limit_model=2", "--stop-time", "0.05", "--out", str(tmp_path))
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "fig4_24.csv").is_file()
+
+
+def test_the_fmus_reason_reaches_the_user(fmu_dir, tmp_path):
+    """A current-loop period that does not divide the drive's step: the drive refuses the first
+    doStep, and the CLI's one line says why, in the FMU's words."""
+    r = acrobike("--fmu-dir", str(fmu_dir), "run", "default", "--set", "motor.T_s=3e-5", "--stop-time", "0.01",
+                 "--out", str(tmp_path))
+    lines = r.stderr.strip().splitlines()
+    assert r.returncode == 1 and len(lines) == 1, r.stderr
+    assert lines[0].startswith("acrobike: the co-simulation stopped: motor: fmi2DoStep(t=0.0, h=0.0001) returned "
+                               "DISCARD: ")
+    assert "is neither an integer multiple nor an integer fraction of T_s = 3e-05 s" in lines[0]
+    assert not (tmp_path / "default.csv").exists()
