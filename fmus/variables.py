@@ -13,10 +13,9 @@ their model code defines.
 from __future__ import annotations
 
 import inspect
+import math
 import re
 from dataclasses import dataclass, field, fields
-
-import math
 
 from controller import (MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, PLANT_MODEL_FIELDS, STRATEGIES, U0_MODES,
                         ControllerParams, Supervisor)
@@ -107,7 +106,8 @@ def plant_spec() -> FmuSpec:
           f"angular limit model: {_options(LIMIT_MODELS)} (plant.limits)",
           (min(LIMIT_MODELS.values()), max(LIMIT_MODELS.values())))
     max_substep = inspect.signature(BicyclePlant).parameters["max_substep"].default
-    s.add("max_substep", "Real", "parameter", "fixed", max_substep, "s", "longest internal RK4 sub-step; a communication step h is split into ceil(h/max_substep) equal "
+    s.add("max_substep", "Real", "parameter", "fixed", max_substep, "s",
+          "longest internal RK4 sub-step; a communication step h is split into ceil(h/max_substep) equal "
           f"sub-steps, at most {MAX_SUBSTEPS_PER_STEP} per doStep", MAX_SUBSTEP_BOUNDS)
     for name, unit, text, bounds in (("theta_b0", "rad", "initial bicycle tilt", ANGLE0_BOUNDS),
                                      ("theta_p0", "rad", "initial pendulum angle", ANGLE0_BOUNDS),

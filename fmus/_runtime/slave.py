@@ -20,7 +20,6 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Intege
 from pythonfmu.enums import Fmi2Status
 
 _TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
-_FMI_CALL = {"Real": "Real", "Integer": "Integer", "Boolean": "Boolean"}
 
 #: FMU state layout, little-endian: magic, format version, model identifier, GUID (each a
 #: u16 length and UTF-8 bytes), time (f64), the parameter and input values (u32 count, f64 each,
@@ -137,14 +136,15 @@ class AcrobikeSlave(Fmi2Slave):
         except Exception:  # noqa: BLE001 - nothing may escape a getter
             return default
 
-    def _refresh_outputs(self, names):
-        self._outputs.update((name, self._model.output(name)) for name in names)
+    def _publish_outputs(self):
+        """The model's outputs into _outputs, where the readers find them."""
+        self._outputs.update(zip(self._step_outputs, self._model.outputs()))
 
     def _describe(self, vr) -> str:
         v = self._by_vr.get(vr)
         return f"value reference {vr}" if v is None else f"value reference {vr} ({v['name']})"
 
-    def _lookup(self, call: str, vr, typ: str) -> dict:
+    def _lookup(self, vr, typ: str) -> dict:
         """The variable of a value reference of type typ; FmiError otherwise."""
         v = self._by_vr.get(vr)
         if v is None:
@@ -154,20 +154,18 @@ class AcrobikeSlave(Fmi2Slave):
             raise FmiError(f"{self._describe(vr)} is {v['type']}, not {typ}: use fmi2Get/Set{v['type']}")
         return v
 
-    def _get(self, call, typ, vrs):
+    def _get(self, typ, vrs):
         read = self._read[typ]
         try:
             return [read[vr]() for vr in vrs]
         except KeyError:  # an unknown reference, or an output before initialisation
-            return [self.vars[self._lookup(call, vr, typ)["vr"]].getter() for vr in vrs]
+            return [self.vars[self._lookup(vr, typ)["vr"]].getter() for vr in vrs]
 
     def _check_settable(self, v, vr):
         causality = v["causality"]
         if causality not in ("parameter", "input"):
             raise FmiError(f"{self._describe(vr)} is {'an' if causality == 'output' else 'a'} {causality} "
                            "and cannot be set")
-        if self._phase == "terminated":
-            raise FmiError(f"{self._describe(vr)} cannot be set after fmi2Terminate")
         if causality == "parameter" and v["variability"] == "fixed" and self._phase == "step":
             raise FmiError(f"{self._describe(vr)} is a fixed parameter: set it before fmi2ExitInitializationMode")
 
@@ -184,49 +182,49 @@ class AcrobikeSlave(Fmi2Slave):
             raise FmiError(f"{self._describe(vr)} = {value!r} is outside its bounds [{lo!r}, {hi!r}]")
         return value
 
-    def _set(self, call, typ, vrs, values):
+    def _set(self, typ, vrs, values):
         if len(vrs) != len(values):
             raise FmiError(f"{len(vrs)} value references but {len(values)} values")
         checked = []
         for vr, value in zip(vrs, values):
-            v = self._lookup(call, vr, typ)
+            v = self._lookup(vr, typ)
             self._check_settable(v, vr)
             checked.append((v["name"], self._convert(v, vr, value)))
         self._values.update(checked)  # all or nothing
 
     def get_real(self, vrs):
-        return self._get("getReal", "Real", vrs)
+        return self._get("Real", vrs)
 
     def get_integer(self, vrs):
-        return self._get("getInteger", "Integer", vrs)
+        return self._get("Integer", vrs)
 
     def get_boolean(self, vrs):
-        return self._get("getBoolean", "Boolean", vrs)
+        return self._get("Boolean", vrs)
 
     def get_string(self, vrs):
         for vr in vrs:
-            self._lookup("getString", vr, "String")
+            self._lookup(vr, "String")
         return []
 
     def set_real(self, vrs, values):
         try:
             names = [self._real_inputs[vr] for vr in vrs]
         except KeyError:  # parameters, or a mistake
-            return self._set("setReal", "Real", vrs, values)
+            return self._set("Real", vrs, values)
         if len(names) != len(values):
             raise FmiError(f"{len(vrs)} value references but {len(values)} values")
         for name, value in zip(names, values):
             self._values[name] = value
 
     def set_integer(self, vrs, values):
-        self._set("setInteger", "Integer", vrs, values)
+        self._set("Integer", vrs, values)
 
     def set_boolean(self, vrs, values):
-        self._set("setBoolean", "Boolean", vrs, values)
+        self._set("Boolean", vrs, values)
 
     def set_string(self, vrs, values):
         for vr in vrs:
-            self._lookup("setString", vr, "String")
+            self._lookup(vr, "String")
 
     def _fail(self, message):
         """Log why doStep returns False (fmi2Discard)."""
@@ -249,8 +247,8 @@ class AcrobikeSlave(Fmi2Slave):
             self._outputs.clear()
             raise FmiError(f"invalid parameters: {exc}; set valid ones and call it again") from None
         self._outputs.clear()
-        self._refresh_outputs(self._calculated)
-        self._outputs.update(zip(self._step_outputs, self._model.outputs()))
+        self._outputs.update((name, self._model.output(name)) for name in self._calculated)
+        self._publish_outputs()
         self._phase = "step"
 
     def do_step(self, current_time, step_size):
@@ -303,7 +301,7 @@ class AcrobikeSlave(Fmi2Slave):
     def _set_fmu_state(self, state):
         self._time, values, self._model = state
         self._values.update(values)
-        self._outputs.update(zip(self._step_outputs, self._model.outputs()))
+        self._publish_outputs()
 
     def _fmu_state_to_bytes(self, state):
         return state

@@ -15,18 +15,15 @@ _U0_NAMES = {code: name for name, code in U0_MODES.items()}
 _ACTIVE = {f"{prefix}_active_{i}": (prefix, i - 1) for prefix in ("K", "K_pfl") for i in range(1, 5)}
 
 
-_NOMINAL = []  # the gains designed for the default plant: the start values of K_i and K_pfl_i
-
-
 def _gains(v, prefix):
     """None (design them from the model) or the four given gains; a given gain that would be
-    ignored raises StepError."""
+    ignored raises StepError. The start values of K_i and K_pfl_i are the design for the
+    default plant (controller.supervisor caches designs)."""
     given = tuple(v[f"{prefix}_{i}"] for i in range(1, 5))
     if not v[f"design_{prefix}"]:
         return given
-    if not _NOMINAL:
-        _NOMINAL.append(Supervisor(ControllerParams(), PlantParams()))
-    for i, (k, start) in enumerate(zip(given, getattr(_NOMINAL[0], prefix)), 1):
+    nominal = getattr(Supervisor(ControllerParams(), PlantParams()), prefix)
+    for i, (k, start) in enumerate(zip(given, nominal), 1):
         if k != start:
             raise StepError(f"{prefix}_{i} = {k!r} is set but design_{prefix} is true, so it would be ignored; "
                             f"set design_{prefix} false to use {prefix}_1..{prefix}_4")

@@ -565,19 +565,29 @@ static PyObject *vr_tuple(const fmi2ValueReference vr[], size_t nvr) {
 typedef enum { T_REAL, T_INTEGER, T_BOOLEAN, T_STRING } Kind;
 
 /* getX: slave.get_x(vrs) must return a sequence of nvr values. */
+/* What every get and set checks first. 1: go on, with the GIL taken; 0: return *status. */
+static int begin_values(Instance *in, const char *function, const fmi2ValueReference vr[], size_t nvr,
+                        const void *values, unsigned phases, PyGILState_STATE *gil, fmi2Status *status) {
+    *status = fmi2Error;
+    if (!in) return 0;
+    if (nvr == 0) {
+        *status = fmi2OK;
+        return 0;
+    }
+    if (vr == NULL || values == NULL) {
+        logf_(in, fmi2Error, "%s: NULL value reference or value array", function);
+        return 0;
+    }
+    return allowed(in, function, phases) && enter(in, function, gil);
+}
+
 static fmi2Status get_values(fmi2Component c, const char *function, int method, Kind kind,
                              const fmi2ValueReference vr[], size_t nvr, void *out) {
     Instance *in = instance(c);
     PyGILState_STATE gil;
-    if (!in) return fmi2Error;
-    if (nvr == 0) return fmi2OK;
-    if (vr == NULL || out == NULL) {
-        logf_(in, fmi2Error, "%s: NULL value reference or value array", function);
-        return fmi2Error;
-    }
-    if (!allowed(in, function, ANY_PHASE)) return fmi2Error;
-    if (!enter(in, function, &gil)) return fmi2Error;
-    fmi2Status s = fmi2OK;
+    fmi2Status s;
+    if (!begin_values(in, function, vr, nvr, out, ANY_PHASE, &gil, &s)) return s;
+    s = fmi2OK;
     PyObject *vrs = vr_tuple(vr, nvr);
     PyObject *r = vrs ? call_bound(in, function, in->methods[method], &vrs, 1) : NULL;
     if (!vrs) s = python_error(in, function);
@@ -632,15 +642,9 @@ static fmi2Status set_values(fmi2Component c, const char *function, int method, 
                              const fmi2ValueReference vr[], size_t nvr, const void *values) {
     Instance *in = instance(c);
     PyGILState_STATE gil;
-    if (!in) return fmi2Error;
-    if (nvr == 0) return fmi2OK;
-    if (vr == NULL || values == NULL) {
-        logf_(in, fmi2Error, "%s: NULL value reference or value array", function);
-        return fmi2Error;
-    }
-    if (!allowed(in, function, SET_PHASES)) return fmi2Error;
-    if (!enter(in, function, &gil)) return fmi2Error;
-    fmi2Status s = fmi2OK;
+    fmi2Status s;
+    if (!begin_values(in, function, vr, nvr, values, SET_PHASES, &gil, &s)) return s;
+    s = fmi2OK;
     PyObject *vrs = vr_tuple(vr, nvr);
     PyObject *vals = PyTuple_New((Py_ssize_t)nvr);
     for (size_t i = 0; vals && i < nvr; i++) {
