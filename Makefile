@@ -38,6 +38,10 @@ clean:
 references: $(STAMP)
 	$(PY) -m orchestrator.references
 
+.PHONY: report
+report: $(STAMP)
+	$(VENV)/bin/acrobike report
+
 .PHONY: bench
 bench: $(STAMP) $(FMU_STAMP)
 	$(PY) -m orchestrator.bench

@@ -2,7 +2,7 @@
 
 from .laws import sat, wrap_angle
 from .lqr import design_lqr, pfl_lqr, upright_lqr
-from .params import PLANT_MODEL_FIELDS, STRATEGIES, U0_MODES, ControllerParams
+from .params import PFL_INERTIAS, PLANT_MODEL_FIELDS, STRATEGIES, U0_MODES, ControllerParams
 from .supervisor import MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, Supervisor
 
 __all__ = [
@@ -10,6 +10,7 @@ __all__ = [
     "MODE_BALANCE",
     "MODE_SWING_UP_1",
     "MODE_SWING_UP_2",
+    "PFL_INERTIAS",
     "PLANT_MODEL_FIELDS",
     "STRATEGIES",
     "Supervisor",

@@ -61,20 +61,30 @@ def kobayashi_law(model: Acrobot, x, c: ControllerParams) -> float:
 
 
 def pd_reference(model: Acrobot, x, c: ControllerParams) -> float:
-    """Reference input u0 of the PD swing-up: 0, Eq. 4.48 (sat) or Eq. 4.50 (atan). [rad/s²]"""
-    if c.u0_mode == "sat":
-        return c.u0_gain * sat((model.energy(x) - model.upright_energy) * x[2])
+    """Reference input u0 of the PD swing-up: 0, Eq. 4.48 (sat, or its smooth reading tanh, both at the
+    level u0_limit of sat2) or Eq. 4.50 (atan). [rad/s²]"""
+    if c.u0_mode in ("sat", "tanh"):
+        v, level = (model.energy(x) - model.upright_energy) * x[2], c.u0_limit
+        if c.u0_mode == "sat":
+            return c.u0_gain * max(-level, min(level, v))
+        return c.u0_gain * level * math.tanh(v / level)
     if c.u0_mode == "atan":
         return c.kp * c.alpha * math.atan(x[2])
     return 0.0
 
 
+def pfl_torque(model: Acrobot, x, u: float, pfl_inertia: str) -> float:
+    """The torque that makes θ̈p = u, Eq. 4.31/4.33, with the J_tot ``pfl_inertia`` names:
+    ``eq3_19`` (exact) or ``listing`` (the listings' expression, errata 5). [N m]"""
+    return model.pfl_torque(x, u) if pfl_inertia == "eq3_19" else model.pfl_torque_listing(x, u)
+
+
 def pfl_pd_law(model: Acrobot, x, c: ControllerParams) -> float:
     """PD swing-up u = −kp·θp − kd·ωp + u0 (Eq. 4.35) through the PFL torque (Eq. 4.31/4.33). [N m]"""
     u = -c.kp * x[1] - c.kd * x[3] + pd_reference(model, x, c)
-    return model.pfl_torque(x, u)
+    return pfl_torque(model, x, u, c.pfl_inertia)
 
 
-def pfl_lqr_law(model: Acrobot, K_pfl, x) -> float:
+def pfl_lqr_law(model: Acrobot, K_pfl, x, pfl_inertia: str) -> float:
     """PFL LQR: u = −K_pfl·x on Eq. 3.32, torque by Eq. 4.31 (listing FeedbackLinearization_LQR). [N m]"""
-    return model.pfl_torque(x, state_feedback(K_pfl, x))
+    return pfl_torque(model, x, state_feedback(K_pfl, x), pfl_inertia)

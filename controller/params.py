@@ -9,7 +9,9 @@ from typing import Any, Mapping
 STRATEGIES = {"lqr": 1, "lai": 2, "kobayashi": 3, "pfl_pd": 4, "pfl_lqr": 5}
 #: The plant parameters the control laws use: the controller's model of the plant.
 PLANT_MODEL_FIELDS = ("m_b", "m_p", "r_b", "r_p", "l", "I_b", "I_p", "g", "J_rotor", "gear_ratio")
-U0_MODES = {"zero": 0, "sat": 1, "atan": 2}
+U0_MODES = {"zero": 0, "sat": 1, "atan": 2, "tanh": 3}
+#: The J_tot of the PFL torque (Eq. 3.21/4.33): Eq. 3.19's, or the listings' ``mb*rb^2+mp*l*sin(x(2))^2``.
+PFL_INERTIAS = {"eq3_19": 1, "listing": 2}
 
 
 def _p(default: Any, unit: str, description: str, source: str = "", bounds: tuple[float, float] | None = None) -> Any:
@@ -33,7 +35,7 @@ class ControllerParams:
     """
 
     strategy: str = _p("pfl_pd", "", "control law: lqr, lai, kobayashi, pfl_pd or pfl_lqr", "ch. 4")
-    sample_period: float = _p(1e-3, "s", "controller sample period", "issue: 1 kHz control", (1e-6, 1.0))
+    sample_period: float = _p(1e-3, "s", "controller sample period", "issue: 1 kHz control", (1e-7, 1.0))
     limit_torque: bool = _p(False, "", "clip the output torque to ±tau_max", "thesis: no limit")
     tau_max: float = _p(100.0, "N.m", "torque limit on the output, used with limit_torque", "our choice", (1e-3, 1e6))
     balance: bool = _p(True, "", "hand over to LQR in the region of attraction; false: the swing-up law acts "
@@ -56,9 +58,15 @@ class ControllerParams:
     # PFL PD swing-up, Eq. 4.35 / 4.45
     kp: float = _p(700.0, "1/s2", "PD proportional gain ω0²", "Eq. 4.45a", (0.0, 1e6))
     kd: float = _p(0.4598 * 2 * math.sqrt(700.0), "1/s", "PD derivative gain 2ζω0", "Eq. 4.45b", (0.0, 1e4))
-    u0_mode: str = _p("zero", "", "reference input u0: zero, sat (Eq. 4.48) or atan (Eq. 4.50)", "Sec. 4.3.2")
+    u0_mode: str = _p("zero", "", "reference input u0: zero, sat (Eq. 4.48), atan (Eq. 4.50) or tanh (a smooth "
+                      "reading of Eq. 4.48's sat2)", "Sec. 4.3.2")
     u0_gain: float = _p(97.0, "rad/s2", "magnitude of the sat reference input", "Eq. 4.48", (0.0, 1e4))
+    u0_limit: float = _p(1.0, "", "level L of Eq. 4.48's sat2: sat gives u0_gain*clip(E_z*omega_b, -L, L), tanh "
+                         "u0_gain*L*tanh(E_z*omega_b/L); 1 = the unit saturation of Sec. 4.1.2",
+                         "Eq. 4.48, docs/errata.md", (1e-6, 1e9))
     alpha: float = _p(105 * math.pi / 180, "rad", "amplitude of the atan reference input", "Eq. 4.50", (0.0, math.pi))
+    pfl_inertia: str = _p("eq3_19", "", "J_tot of the PFL torque (PFL PD and PFL-LQR): eq3_19 (Eq. 3.19) or listing "
+                          "(the listings' m_b r_b^2 + m_p l sin^2(theta_p), docs/errata.md item 5)", "Eq. 3.19, 3.21")
     # Lai et al. (Eq. 4.8-4.10, 4.19), constants of Sec. 4.1.5
     lambda_1: float = _p(38.0, "", "Lai law 1 gain λ1", "Sec. 4.1.5", (0.0, 1e4))
     phi_1: float = _p(10.0, "rad/s", "Lai law 1 saturation width φ1", "Sec. 4.1.5", (1e-6, 1e4))
@@ -87,6 +95,9 @@ class ControllerParams:
             raise ValueError(f"controller strategy must be one of {', '.join(STRATEGIES)}, got {self.strategy!r}")
         if self.u0_mode not in U0_MODES:
             raise ValueError(f"controller u0_mode must be one of {', '.join(U0_MODES)}, got {self.u0_mode!r}")
+        if self.pfl_inertia not in PFL_INERTIAS:
+            raise ValueError(f"controller pfl_inertia must be one of {', '.join(PFL_INERTIAS)}, "
+                             f"got {self.pfl_inertia!r}")
         for name in ("balance", "limit_torque"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"controller parameter {name} must be true or false, got {getattr(self, name)!r}")

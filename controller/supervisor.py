@@ -95,7 +95,7 @@ class Supervisor:
         if s == "lqr":
             mode, tau = MODE_BALANCE, laws.state_feedback(self.K, x)
         elif s == "pfl_lqr":
-            mode, tau = MODE_BALANCE, laws.pfl_lqr_law(self.model, self.K_pfl, x)
+            mode, tau = MODE_BALANCE, laws.pfl_lqr_law(self.model, self.K_pfl, x, c.pfl_inertia)
         else:
             self.lqr_engaged = self._lqr_on(x)
             if self.lqr_engaged:

@@ -127,6 +127,17 @@ def _cmd_host_env(args) -> int:
     return 0
 
 
+def _cmd_report(args) -> int:
+    from .report import REPORT, write
+
+    workers = args.workers
+    if workers is not None and workers < 1:
+        raise UsageError(f"--workers must be at least 1, got {workers}")
+    path = write(Path(args.out) if args.out else REPORT, halving=not args.no_halving, workers=workers)
+    print(f"report: {path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="acrobike", description=__doc__)
     parser.add_argument("--fmu-dir", help="where the FMUs are (default: build/fmus of the project)")
@@ -150,6 +161,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_build_fmus)
     p = sub.add_parser("validate", help="validate the built FMUs with fmpy")
     p.set_defaults(func=_cmd_validate)
+    p = sub.add_parser("report", help="run every claim and scenario and write docs/reproduction.md")
+    p.add_argument("--out", help="the report's path (default: docs/reproduction.md; plots beside it in figures/)")
+    p.add_argument("--workers", type=int, help="worker processes (default: one per core)")
+    p.add_argument("--no-halving", action="store_true", help="skip the runs at half the thesis-timing period")
+    p.set_defaults(func=_cmd_report)
     p = sub.add_parser("host-env", help="print LD_PRELOAD and PYTHONPATH for non-Python FMI hosts")
     p.set_defaults(func=_cmd_host_env)
     return parser

@@ -1,10 +1,10 @@
-"""Compare a trace with its reference within a scenario's stated tolerances."""
+"""Compare a trace with its reference and its scenario's expected outcome and numbers."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from controller import MODE_BALANCE
+from .numbers import measure, outcome
 
 ANGLES = ("theta_b_deg", "theta_p_deg")
 
@@ -29,14 +29,13 @@ def trace_deviations(rows: np.ndarray, reference: np.ndarray, tolerance_deg: flo
 
 
 def outcome_problems(rows: np.ndarray, regression: dict) -> list[str]:
-    """Checks of the outcome: final bicycle angle (±0.5°) and whether LQR engaged."""
+    """Checks of a run against its scenario's ``outcome`` and ``[regression.numbers]`` (orchestrator.numbers)."""
     problems = []
-    if "final_theta_b_deg" in regression:
-        final = rows["theta_b_deg"][-1]
-        if abs(final - regression["final_theta_b_deg"]) > 0.5:
-            problems.append(f"final theta_b {final:.3f} deg, expected {regression['final_theta_b_deg']} ± 0.5 deg")
-    if "lqr_engaged" in regression:
-        engaged = bool(np.any(rows["mode"] == MODE_BALANCE))
-        if engaged != regression["lqr_engaged"]:
-            problems.append(f"LQR engaged: {engaged}, expected {regression['lqr_engaged']}")
+    if "outcome" in regression and outcome(rows) != regression["outcome"]:
+        problems.append(f"the run ends {outcome(rows)!r}, expected {regression['outcome']!r}")
+    for name, spec in regression.get("numbers", {}).items():
+        value = measure(rows, name, spec.get("after"), spec.get("before"))
+        expected = spec.get("here", spec.get("thesis"))
+        if not (abs(value - expected) <= spec["tolerance"] or (np.isnan(value) and np.isnan(expected))):
+            problems.append(f"{name} = {value:.6g}, expected {expected} ± {spec['tolerance']}")
     return problems

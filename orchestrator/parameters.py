@@ -6,7 +6,7 @@ parameter classes' metadata). The same names drive the direct simulation, so a s
 means the same thing on both paths. Options that the Python classes hold as names are
 Integers here, as in the FMUs: ``limit_model`` 0 none, 1 thesis, 2 contact; ``control_mode``
 1 current, 2 voltage; ``strategy`` 1 lqr, 2 lai, 3 kobayashi, 4 pfl_pd, 5 pfl_lqr;
-``u0_mode`` 0 zero, 1 sat, 2 atan.
+``u0_mode`` 0 zero, 1 sat, 2 atan, 3 tanh; ``pfl_inertia`` 1 Eq. 3.19, 2 the listings' J_tot.
 
 The controller carries its own model of the plant (the plant symbols ``m_b`` … ``gear_ratio``).
 A scenario sets the plant's physical parameters on both, as the thesis does.
@@ -19,7 +19,7 @@ from functools import cache
 from typing import Any
 
 from controller import PLANT_MODEL_FIELDS as MODEL_FIELDS
-from controller import STRATEGIES, U0_MODES, ControllerParams
+from controller import PFL_INERTIAS, STRATEGIES, U0_MODES, ControllerParams
 from motor import CONTROL_MODES as _MOTOR_MODES
 from motor import MotorParams
 from plant import LIMIT_MODELS, PlantParams
@@ -119,4 +119,5 @@ def controller_from(values: dict[str, Any]) -> tuple[ControllerParams, PlantPara
         args[prefix] = None if args.pop(f"design_{prefix}") else gains
     args["strategy"] = _by_code(STRATEGIES, args["strategy"])
     args["u0_mode"] = _by_code(U0_MODES, args["u0_mode"])
+    args["pfl_inertia"] = _by_code(PFL_INERTIAS, args["pfl_inertia"])
     return ControllerParams.from_dict(args), model

@@ -4,8 +4,10 @@ A file holds ``title``, ``source`` (thesis section), ``system`` (``ideal``: cont
 plant; ``motor``: controller → motor drive → plant), ``stop_time`` [s], ``[rates]`` (each
 block's communication step and the output interval, s), ``[plant]``, ``[motor]``,
 ``[controller]`` (FMU parameter names, SI, or ``*_deg`` for angles), ``[disturbance]``
-(``magnitude`` N m, ``start`` s, ``duration`` s) and ``[regression]`` (what the test against
-the reference trace checks).
+(``magnitude`` N m, ``start`` s, ``duration`` s) and ``[regression]``: the band around the
+reference trace (``tolerance_deg``), how the run ends (``outcome``, and ``thesis_outcome``
+where the thesis's differs) and ``[regression.numbers]``, the figure's numbers
+(orchestrator.numbers) with the thesis's value, the value here and a tolerance.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from plant import BicyclePlant
 
 from .direct import Rates, Setup, base_steps
 from .disturbance import Pulse
+from .numbers import NUMBERS, OUTCOMES, THESIS_OUTCOMES
 from .parameters import controller_from, motor_from, parameter_table, plant_from, resolve_name
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
@@ -139,8 +142,28 @@ def from_dict(name: str, data: dict[str, Any]) -> Scenario:
         pulse = Pulse(**data.get("disturbance", {}))
     except TypeError as exc:
         raise ValueError(f"scenario {name}: {exc}") from None
+    regression = dict(data.get("regression", {}))
+    check_regression(name, regression)
     scenario = Scenario(name=name, title=data.get("title", name), source=data.get("source", ""), system=system,
                         stop_time=float(data.get("stop_time", 5.0)), rates=rates, params=params,
-                        disturbance=pulse, regression=dict(data.get("regression", {})))
+                        disturbance=pulse, regression=regression)
     scenario.check()
     return scenario
+
+
+def check_regression(name: str, regression: dict[str, Any]) -> None:
+    """Raise ValueError for an unknown key, outcome or number, or a number without tolerance or value."""
+    for key in regression:
+        if key not in ("tolerance_deg", "outcome", "thesis_outcome", "numbers"):
+            raise ValueError(f"scenario {name}: unknown regression key {key!r}")
+    for key, allowed in (("outcome", OUTCOMES), ("thesis_outcome", THESIS_OUTCOMES)):
+        if key in regression and regression[key] not in allowed:
+            raise ValueError(f"scenario {name}: regression.{key} must be one of {', '.join(allowed)}, "
+                             f"got {regression[key]!r}")
+    for number, spec in regression.get("numbers", {}).items():
+        if number not in NUMBERS:
+            raise ValueError(f"scenario {name}: unknown number {number!r}; known: {', '.join(NUMBERS)}")
+        unknown = set(spec) - {"thesis", "here", "tolerance", "after", "before"}
+        if unknown or "tolerance" not in spec or not ({"thesis", "here"} & set(spec)):
+            raise ValueError(f"scenario {name}: regression.numbers.{number} needs a tolerance and a thesis or "
+                             f"here value (and may have after, before), got {spec!r}")

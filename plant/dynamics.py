@@ -113,6 +113,12 @@ class Acrobot:
         p = self.params
         return p.m_b * p.r_b**2 + p.m_p * p.l**2 * math.sin(theta_p) ** 2
 
+    def j_tot_listing(self, theta_p: float) -> float:
+        """The listings' J_tot, ``mb*rb^2+mp*l*sin(x(2))^2``: Eq. 3.19 with m_p l in place of m_p l²
+        (docs/errata.md item 5); the second term is in kg m, the listing adds it as kg m². [kg m²]"""
+        p = self.params
+        return p.m_b * p.r_b**2 + p.m_p * p.l * math.sin(theta_p) ** 2
+
     def torque_terms(self, x, tau: float, tau_d: float = 0.0) -> dict[str, float]:
         """The torque terms of Eq. 4.34 (T_bc … T_pd), from Eq. 3.20a/3.20b. [N m]
 
@@ -163,6 +169,11 @@ class Acrobot:
         """
         terms = self.torque_terms(x, 0.0)
         return (self.j_tot(x[1]) * u - terms["T_pc"] - terms["T_pg"]) / self.k_ptau(x[1])
+
+    def pfl_torque_listing(self, x, u: float) -> float:
+        """Eq. 3.21's torque with the listings' J_tot in place of Eq. 3.19's (T_pc and T_pg as Eq. 3.20b):
+        ``pfl_torque`` + (J_listing − J_tot)·u/K_pτ. θ̈p is then not u. [N m]"""
+        return self.pfl_torque(x, u) + (self.j_tot_listing(x[1]) - self.j_tot(x[1])) * u / self.k_ptau(x[1])
 
     def pfl_bicycle_acceleration(self, x, u: float) -> float:
         """θ̈b of the PFL system, m11·θ̈b + c1 + g1 = −m12·u, Eq. 3.22c / 4.32a. [rad/s²]"""

@@ -29,15 +29,15 @@ def test_list_shows_every_thesis_experiment():
 
 
 def test_run_direct_writes_trace_plot_and_summary(tmp_path):
-    result = acrobike("run", "fig4_24", "--direct", "--plot", "--out", str(tmp_path), "--stop-time", "1.0",
+    result = acrobike("run", "fig4_24_1khz", "--direct", "--plot", "--out", str(tmp_path), "--stop-time", "1.0",
                       "--set", "controller.kp=700", "--set", "plant.theta_b0_deg=30")
     assert result.returncode == 0, result.stderr
     assert "theta_b" in result.stdout and "peak |tau|" in result.stdout
-    rows = read_csv(tmp_path / "fig4_24.csv")
+    rows = read_csv(tmp_path / "fig4_24_1khz.csv")
     assert list(rows.dtype.names) == ["time", "theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau", "tau_ref",
                                       "tau_d", "mode", "at_limit_b", "at_limit_p"]
     assert rows["time"][-1] == pytest.approx(1.0) and rows["theta_b_deg"][0] == pytest.approx(30.0)
-    assert (tmp_path / "fig4_24.png").stat().st_size > 10000
+    assert (tmp_path / "fig4_24_1khz.png").stat().st_size > 10000
 
 
 def test_set_deg_alias_changes_the_initial_state(tmp_path):
@@ -81,7 +81,7 @@ def test_user_mistakes_give_one_line_and_exit_code_2(args, message, tmp_path):
 
 
 def test_non_integer_rate_ratio_in_a_scenario_file(tmp_path):
-    text = (ROOT / "orchestrator" / "scenarios" / "fig4_04.toml").read_text()
+    text = (ROOT / "orchestrator" / "scenarios" / "fig4_04_1khz.toml").read_text()
     bad = tmp_path / "bad_rates.toml"
     bad.write_text(text.replace("controller = 0.001", "controller = 0.0015"))
     result = acrobike("run", str(bad), "--direct", "--out", str(tmp_path))

@@ -100,6 +100,37 @@ def test_pfl_pd_gives_the_commanded_pendulum_acceleration(u0_mode):
     assert MODEL.accelerations(x, laws.pfl_pd_law(MODEL, x, c))[1] == pytest.approx(u, rel=1e-10)
 
 
+def test_sat2_readings_bound_the_reference_input_eq_4_48():
+    """u0 = 97·sat2(E_z ω_b): clipped at ±L·97 (sat), smooth below it (tanh), linear far inside."""
+    x = (0.3, 0.5, -0.4, 1.1)
+    v = (MODEL.energy(x) - MODEL.upright_energy) * x[2]
+    assert abs(v) > 2.0, "a state whose E_z ω_b exceeds the levels tried"
+    for level in (1.0, 2.0):
+        sat_c = ControllerParams(u0_mode="sat", u0_limit=level)
+        tanh_c = ControllerParams(u0_mode="tanh", u0_limit=level)
+        assert laws.pd_reference(MODEL, x, sat_c) == pytest.approx(97.0 * level * math.copysign(1.0, v))
+        assert laws.pd_reference(MODEL, x, tanh_c) == pytest.approx(97.0 * level * math.tanh(v / level))
+    unsaturated = ControllerParams(u0_mode="sat", u0_limit=1e9)
+    assert laws.pd_reference(MODEL, x, unsaturated) == pytest.approx(97.0 * v)
+
+
+def test_listing_inertia_replaces_eq_3_19_j_tot_in_the_pfl_torque_errata_5():
+    """pfl_inertia = listing: τ = (J_listing·u − T_pc − T_pg)/K_pτ, J_listing = m_b r_b² + m_p l sin²θp."""
+    p = MODEL.params
+    x = (0.3, 1.0, -0.4, 1.1)
+    u = 37.0
+    terms = MODEL.torque_terms(x, 0.0)
+    j_listing = p.m_b * p.r_b**2 + p.m_p * p.l * math.sin(x[1]) ** 2
+    expected = (j_listing * u - terms["T_pc"] - terms["T_pg"]) / MODEL.k_ptau(x[1])
+    c = ControllerParams(pfl_inertia="listing", kp=0.0, kd=0.0, u0_mode="zero")
+    assert laws.pfl_torque(MODEL, x, u, "listing") == pytest.approx(expected, rel=1e-10)
+    assert laws.pfl_torque(MODEL, x, u, "eq3_19") == pytest.approx(MODEL.pfl_torque(x, u), rel=1e-12)
+    assert abs(laws.pfl_torque(MODEL, x, u, "listing") - MODEL.pfl_torque(x, u)) > 0.5, "the two J_tot differ"
+    assert laws.pfl_pd_law(MODEL, x, c) == pytest.approx(laws.pfl_torque(MODEL, x, 0.0, "listing"))
+    with pytest.raises(ValueError, match="pfl_inertia"):
+        ControllerParams(pfl_inertia="table")
+
+
 def test_supervisor_engages_in_roa_and_stays_in_workspace():
     s = Supervisor(ControllerParams(strategy="pfl_pd"))
     d = math.radians

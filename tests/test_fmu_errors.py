@@ -45,7 +45,7 @@ OUT_OF_BOUNDS = [
     ("DCMotorDrive", "V_an", 1e308), ("DCMotorDrive", "control_mode", 0),
     ("Supervisor", "m_p", -2.0), ("Supervisor", "sample_period", 0.0), ("Supervisor", "kp", -1.0),
     ("Supervisor", "K_3", math.nan), ("Supervisor", "strategy", 9), ("Supervisor", "u0_mode", -1),
-    ("Supervisor", "r", 1.5), ("Supervisor", "roa_b", 1e-11),
+    ("Supervisor", "pfl_inertia", 3), ("Supervisor", "r", 1.5), ("Supervisor", "roa_b", 1e-11),
 ]
 
 

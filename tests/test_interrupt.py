@@ -13,19 +13,24 @@ HOSTS = Path(__file__).parent / "hosts"
 
 
 def _interrupt(args, delays, ready, cwd=ROOT):
-    """Start one child per delay, send each SIGINT ``delay`` s after it printed ``ready`` on
-    stderr (stdout for the host scripts); returns the CompletedProcess-like (rc, out, err)."""
+    """Start one child per delay and send each SIGINT ``delay`` s after it is ready: a line on
+    stdout for the host scripts (``ready="stdout"``), the CLI's progress bar on stderr
+    otherwise; returns (rc, out, err) of each."""
     children = []
     for delay in delays:
         p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=cwd)
         children.append((p, delay))
     results = []
+    early = {}
     for p, delay in children:
-        stream = p.stdout if ready == "stdout" else None
-        if stream is not None:
-            stream.readline()
-        else:
-            time.sleep(2.0)  # the CLI: past start-up, inside the co-simulation
+        if ready == "stdout":
+            early[p] = ("", "")
+            p.stdout.readline()
+        else:  # the CLI: its progress bar, drawn once the co-simulation has run for 1 s
+            seen = ""
+            while not seen.endswith("[") and p.poll() is None:
+                seen += p.stderr.read(1)
+            early[p] = ("", seen)
         time.sleep(delay)
         p.send_signal(signal.SIGINT)
     for p, _ in children:
@@ -35,13 +40,13 @@ def _interrupt(args, delays, ready, cwd=ROOT):
             p.kill()
             out, err = p.communicate()
             err += "\n(timed out: the interrupt was lost)"
-        results.append((p.returncode, out, err))
+        results.append((p.returncode, early[p][0] + out, early[p][1] + err))
     return results
 
 
 def test_ctrl_c_during_acrobike_run_frees_the_fmus_and_exits_130(fmu_dir, tmp_path):
     out = tmp_path / "results"
-    args = [sys.executable, "-m", "orchestrator", "--fmu-dir", str(fmu_dir), "run", "fig4_24", "--stop-time", "60",
+    args = [sys.executable, "-m", "orchestrator", "--fmu-dir", str(fmu_dir), "run", "fig4_24_1khz", "--stop-time", "60",
             "--out", str(out)]
     for rc, stdout, stderr in _interrupt(args, [0.0, 0.7, 1.4], ready="stderr"):
         lines = [line for line in stderr.replace("\r", "\n").splitlines() if line.strip() and "[" not in line[:1]]

@@ -13,7 +13,7 @@ from orchestrator.ssp import make_ssp
 libcosim = pytest.importorskip("libcosimpy.CosimExecution", reason="libcosimpy is a test dependency")
 
 
-@pytest.mark.parametrize("name", ["fig4_04", "default"])
+@pytest.mark.parametrize("name", ["fig4_04_1khz", "default"])
 def test_libcosim_runs_our_system_file(name, fmu_dir, tmp_path):
     """libcosim couples Jacobi-style (each FMU sees the others' outputs of the previous point),
     our master Gauss-Seidel: over 3 s the angles agree within 0.3° and end within 0.01°."""

@@ -25,7 +25,7 @@ def _max_difference(a, b):
 def test_gains_follow_the_plant_through_the_fmus(fmu_dir):
     """fig4_04 with an 8 kg pendulum: the Supervisor FMU designs its gains for it (Eq. 4.14-4.16)
     at initialisation, so the co-simulation balances as the direct simulation does."""
-    scenario = load_scenario("fig4_04").with_set(["plant.m_p=8"])
+    scenario = load_scenario("fig4_04_1khz").with_set(["plant.m_p=8"])
     scenario.stop_time = 2.0
     direct = simulate(scenario, direct=True)
     cosim = simulate(scenario, fmu_dir=fmu_dir)
@@ -50,7 +50,7 @@ def test_the_fmus_gains_are_python_controls_lqr(load):
 def test_given_gains_are_used_when_design_is_off(fmu_dir):
     gains = ["controller.design_K=false", "controller.K_1=-1100", "controller.K_2=-60", "controller.K_3=-250",
              "controller.K_4=-20"]
-    scenario = load_scenario("fig4_04").with_set(gains)
+    scenario = load_scenario("fig4_04_1khz").with_set(gains)
     scenario.stop_time = 0.3
     direct, cosim = simulate(scenario, direct=True), simulate(scenario, fmu_dir=fmu_dir)
     assert _max_difference(direct, cosim) <= 1e-9
@@ -84,10 +84,10 @@ def acrobike(*args):
 
 
 def test_integer_parameters_from_the_command_line(fmu_dir, tmp_path):
-    r = acrobike("--fmu-dir", str(fmu_dir), "run", "fig4_24", "--set", "controller.strategy=2", "--set",
+    r = acrobike("--fmu-dir", str(fmu_dir), "run", "fig4_24_1khz", "--set", "controller.strategy=2", "--set",
                  "plant.limit_model=2", "--stop-time", "0.05", "--out", str(tmp_path))
     assert r.returncode == 0, r.stderr
-    assert (tmp_path / "fig4_24.csv").is_file()
+    assert (tmp_path / "fig4_24_1khz.csv").is_file()
 
 
 def test_the_fmus_reason_reaches_the_user(fmu_dir, tmp_path):

@@ -1,41 +1,122 @@
-"""Every scenario through the FMUs and the master, against its reference trace (tests/reference)."""
+"""Every scenario against its reference trace (tests/reference), its outcome and its numbers.
+
+The 1 kHz scenarios run in full through the FMUs and the master. The thesis-timing ones,
+sampled at 1.25–100 µs, cost 10–800 times more ticks: they run through the FMUs for a short
+window (the same model code as the direct simulation, held to 1e-9 below) and in full
+through the direct simulation. The full runs below 100 µs of the figures other than those
+the thesis-timing work singles out are in `make test-slow`, with the period-halving check.
+"""
 
 import numpy as np
 import pytest
 
 from orchestrator.compare import outcome_problems, trace_deviations
-from orchestrator.recording import read_csv
-from orchestrator.references import REFERENCE_DIR
+from orchestrator.references import read_reference
+from orchestrator.report import changed
 from orchestrator.run import simulate
 from orchestrator.scenario import load_scenario, scenario_names
+
+#: Scenarios with a base step at least this long run in full through the FMUs. [s]
+FMU_FULL_BASE = 1e-3
+#: The finer ones run through the FMUs for this many base steps, in whole output intervals, at most 0.1 s.
+FMU_WINDOW_STEPS = 10_000
+#: Scenarios with a base step shorter than this run in full through the direct path only in `make test-slow`,
+#: except the figures the thesis-timing work reproduces. [s]
+SLOW_BELOW_BASE = 1e-4
+FULL_IN_FAST_SUITE = ("fig4_07", "fig4_09", "fig4_27", "fig4_28", "fig4_36_tuned", "fig4_37_tuned")
+
+
+def _fine(name):
+    return load_scenario(name).rates.base < FMU_FULL_BASE
+
+
+FINE = [n for n in scenario_names() if _fine(n)]
+
+
+def _check(name, rows, whole_run):
+    scenario = load_scenario(name)
+    reference = read_reference(name)[: len(rows)]
+    problems = trace_deviations(rows, reference, scenario.regression.get("tolerance_deg"))
+    if whole_run:
+        problems += outcome_problems(rows, scenario.regression)
+    return problems
 
 
 @pytest.mark.parametrize("name", scenario_names())
 def test_co_simulation_matches_reference(name, fmu_dir):
     scenario = load_scenario(name)
+    assert "outcome" in scenario.regression, "nothing checked"
+    whole_run = not _fine(name)
+    if not whole_run:
+        out = scenario.rates.output
+        scenario.stop_time = out * max(1, min(round(0.1 / out), int(FMU_WINDOW_STEPS * scenario.rates.base / out)))
     rows = simulate(scenario, fmu_dir=fmu_dir)
-    reference = read_csv(REFERENCE_DIR / f"{name}.csv")
-    assert {"tolerance_deg", "final_theta_b_deg", "lqr_engaged"} & set(scenario.regression), "nothing checked"
-    problems = trace_deviations(rows, reference, scenario.regression.get("tolerance_deg"))
-    problems += outcome_problems(rows, scenario.regression)
+    problems = _check(name, rows, whole_run)
     assert not problems, f"{name}: " + "; ".join(problems)
+
+
+def _marks(name):
+    slow = load_scenario(name).rates.base < SLOW_BELOW_BASE and name not in FULL_IN_FAST_SUITE
+    return pytest.mark.slow if slow else ()
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=_marks(n)) for n in FINE])
+def test_thesis_timing_direct_run_matches_reference_outcome_and_numbers(name):
+    rows = simulate(load_scenario(name), direct=True)
+    problems = _check(name, rows, whole_run=True)
+    assert not problems, f"{name}: " + "; ".join(problems)
+
+
+def test_every_figure_has_its_1khz_twin_and_the_twin_differs_only_in_timing():
+    figures = [n for n in scenario_names() if n.startswith("fig") and not n.endswith(("_1khz", "_1ms", "_tuned"))]
+    for name in figures:
+        fast, slow = load_scenario(name), load_scenario(name + "_1khz")
+        assert slow.rates.controller == 1e-3 and slow.params["controller"]["sample_period"] == 1e-3
+        assert fast.rates.controller < 1e-3 and fast.params["controller"]["sample_period"] == fast.rates.controller
+        assert fast.rates.plant == fast.rates.controller, f"{name}: plant at the controller's step"
+        assert fast.params["plant"] == slow.params["plant"], name
+        differing = {k for k in fast.params["controller"]
+                     if fast.params["controller"][k] != slow.params["controller"][k]}
+        assert differing <= {"sample_period", "pfl_inertia"}, f"{name}: {differing}"
 
 
 def test_a_different_run_does_not_match_the_reference(fmu_dir):
     """Anti-test: kp = 710 instead of 700 leaves the 0.05° band of Fig. 4.24's reference."""
-    scenario = load_scenario("fig4_24").with_set(["controller.kp=710"])
+    scenario = load_scenario("fig4_24_1khz").with_set(["controller.kp=710"])
     rows = simulate(scenario, fmu_dir=fmu_dir)
-    reference = read_csv(REFERENCE_DIR / "fig4_24.csv")
-    assert trace_deviations(rows, reference, scenario.regression["tolerance_deg"])
+    assert trace_deviations(rows, read_reference("fig4_24_1khz"), scenario.regression["tolerance_deg"])
 
 
-@pytest.mark.parametrize("name", ["default", "fig4_24", "fig4_30"])
+def test_a_wrong_outcome_or_number_is_reported():
+    """Anti-test: Fig. 4.4 at 1 kHz against a wrong outcome and a number shifted by twice its tolerance."""
+    scenario = load_scenario("fig4_04_1khz")
+    rows = simulate(scenario, direct=True)
+    assert not outcome_problems(rows, scenario.regression)
+    wrong = dict(scenario.regression, outcome="at +30°")
+    number, spec = next(iter(scenario.regression["numbers"].items()))
+    wrong["numbers"] = {number: dict(spec, here=spec.get("here", spec.get("thesis")) + 2 * spec["tolerance"])}
+    problems = outcome_problems(rows, wrong)
+    assert len(problems) == 2 and "ends 'balanced'" in problems[0] and number in problems[1]
+
+
+@pytest.mark.parametrize("name", ["default", "fig4_24_1khz", "fig4_30"])
 def test_direct_and_co_simulation_agree_to_1e_9(name, fmu_dir):
     """Same scenario, same rates: the FMUs run the same model code as the direct simulation."""
     scenario = load_scenario(name)
-    scenario.stop_time = min(scenario.stop_time, 4.0)
+    scenario.stop_time = min(scenario.stop_time, 2.0)
     a = simulate(scenario, direct=True)
     b = simulate(scenario, fmu_dir=fmu_dir)
     assert len(a) == len(b)
     for column in a.dtype.names:
         np.testing.assert_allclose(b[column], a[column], rtol=0, atol=1e-9, err_msg=column)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", [n for n in scenario_names() if n.startswith("fig") and not n.endswith("_1khz")])
+def test_thesis_timing_is_converged_halving_the_period(name):
+    """The thesis-timing period acts as continuous: at half of it the outcome is the same and every
+    number moves by less than its tolerance."""
+    scenario = load_scenario(name)
+    rows = simulate(changed(scenario, period_factor=0.5), direct=True)
+    problems = outcome_problems(rows, scenario.regression)
+    assert not problems, f"{name} at half its period: " + "; ".join(problems)
