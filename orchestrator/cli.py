@@ -127,6 +127,54 @@ def _cmd_host_env(args) -> int:
     return 0
 
 
+def _sweep_scenario(args):
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    if args.stop_time is not None:
+        scenario.stop_time = args.stop_time
+        scenario.check()
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be at least 1, got {args.workers}")
+    return scenario
+
+
+def _cmd_roa(args) -> int:
+    from . import sweeps
+
+    scenario = _sweep_scenario(args)
+    axes = [sweeps.parse_range(text, option) for text, option in (
+        (args.theta_b_deg, "--theta-b-deg"), (args.theta_p_deg, "--theta-p-deg"), (args.omega_b, "--omega-b"),
+        (args.omega_p, "--omega-p"))]
+    table = sweeps.roa_map(scenario, *axes, scheduler=args.scheduler, workers=args.workers)
+    out = Path(args.out)
+    motor = "motor" in scenario.instances
+    sweeps.write_table(out / "roa.csv", table, drop=lambda n: n.startswith("final_") or (n == "peak_i_a" and not motor))
+    sweeps.plot_roa(table, out / "roa.png", scenario.name)
+    print(sweeps.summary_line(table))
+    print(f"map: {out / 'roa.csv'}, {out / 'roa.png'}")
+    return 0
+
+
+def _cmd_sweep(args) -> int:
+    from . import sweeps
+
+    scenario = _sweep_scenario(args)
+    vary = dict(sweeps.parse_assignment_range(text) for text in args.vary or [])
+    spread = dict(sweeps.parse_spread(text) for text in args.spread or [])
+    if args.monte_carlo is not None and args.monte_carlo < 1:
+        raise UsageError(f"--monte-carlo must be at least 1, got {args.monte_carlo}")
+    table = sweeps.sweep(scenario, vary, args.monte_carlo or 0, spread, args.seed, scheduler=args.scheduler,
+                         workers=args.workers)
+    out = Path(args.out)
+    motor = "motor" in scenario.instances
+    sweeps.write_table(out / "sweep.csv", table, drop=lambda n: n == "peak_i_a" and not motor)
+    png = sweeps.plot_sweep(table, list(vary), out / "sweep.png", scenario.name)
+    print(sweeps.summary_line(table))
+    print(f"table: {out / 'sweep.csv'}" + (f", plot: {png}" if png else ""))
+    return 0
+
+
 def _cmd_report(args) -> int:
     from .report import REPORT, write
 
@@ -161,6 +209,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_build_fmus)
     p = sub.add_parser("validate", help="validate the built FMUs with fmpy")
     p.set_defaults(func=_cmd_validate)
+    balanced = ("balanced: both angles within 0.05 deg of upright and both rates within 0.01 rad/s over the "
+                "last 0.5 s of the run")
+    p = sub.add_parser("roa", help="region of attraction: run the scenario from every start of a grid",
+                       description=f"Runs on Dask (a local cluster, a process per core, or --scheduler). {balanced}.")
+    p.add_argument("scenario")
+    p.add_argument("--theta-b-deg", required=True, metavar="A:B:N",
+                   help="initial bicycle tilts [deg]; write --theta-b-deg=-1:1:5 when A is negative")
+    p.add_argument("--theta-p-deg", required=True, metavar="A:B:N", help="initial pendulum angles [deg]")
+    p.add_argument("--omega-b", default="0", metavar="A:B:N", help="initial bicycle rates [rad/s] (default 0)")
+    p.add_argument("--omega-p", default="0", metavar="A:B:N", help="initial pendulum rates [rad/s] (default 0)")
+    p.set_defaults(func=_cmd_roa)
+    sweep_parsers = [p]
+    p = sub.add_parser("sweep", help="parameter grid and seeded Monte Carlo over --set names",
+                       description=f"Runs on Dask (a local cluster, a process per core, or --scheduler). {balanced}.")
+    p.add_argument("scenario")
+    p.add_argument("--vary", action="append", metavar="NAME=A:B:N", help="a --set name and its grid; repeatable")
+    p.add_argument("--monte-carlo", type=int, metavar="N", help="draws per grid point")
+    p.add_argument("--spread", action="append", metavar="NAME=P%",
+                   help="draw NAME uniformly within ±P %% of the scenario's value; repeatable, needs --monte-carlo")
+    p.add_argument("--seed", type=int, default=0, help="random seed of the draws (default 0)")
+    p.set_defaults(func=_cmd_sweep)
+    sweep_parsers.append(p)
+    for p in sweep_parsers:
+        p.add_argument("--stop-time", type=float, help="override the stop time, s")
+        p.add_argument("--out", default="results", help="output folder (default: results)")
+        p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
+        p.add_argument("--workers", type=int, help="processes of the local cluster (default: one per core)")
     p = sub.add_parser("report", help="run every claim and scenario and write docs/reproduction.md")
     p.add_argument("--out", help="the report's path (default: docs/reproduction.md; plots beside it in figures/)")
     p.add_argument("--workers", type=int, help="worker processes (default: one per core)")

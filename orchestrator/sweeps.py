@@ -1,0 +1,316 @@
+"""Sweeps: region-of-attraction maps, parameter grids and seeded Monte Carlo, run on Dask.
+
+Each point is one direct simulation of a scenario with ``--set`` assignments applied (the
+same models as the FMUs, orchestrator.direct). The points run on a Dask cluster: a local
+one with a process per core by default, or an existing one given by its scheduler address
+(its workers need this package installed). A run counts as *balanced* when, over its last
+``BALANCE_WINDOW`` seconds, both angles stay within ``BALANCE_ANGLE_DEG`` of upright and both
+rates within ``BALANCE_RATE``; ``time_to_balance`` is the first output instant from which
+that holds to the end of the run.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import sys
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .numbers import wrap_deg
+from .parameters import parameters
+from .scenario import Scenario, parse_value
+
+BALANCE_WINDOW = 0.5  # s
+BALANCE_ANGLE_DEG = 0.05  # deg
+BALANCE_RATE = 0.01  # rad/s
+BALANCE_TEXT = (f"both angles within {BALANCE_ANGLE_DEG} deg of upright and both rates within {BALANCE_RATE} rad/s "
+                f"over the last {BALANCE_WINDOW} s of the run")
+#: Points per Dask task: enough to hide the task overhead, few enough to balance the cores.
+POINTS_PER_TASK = 4
+ROA_AXES = (("theta_b_deg", "plant.theta_b0_deg"), ("theta_p_deg", "plant.theta_p0_deg"),
+            ("omega_b", "plant.omega_b0"), ("omega_p", "plant.omega_p0"))
+
+
+def parse_range(text: str, what: str) -> np.ndarray:
+    """``A:B:N`` → N evenly spaced values from A to B (N = 1: A alone); a single number → itself."""
+    parts = text.split(":")
+    try:
+        if len(parts) == 1:
+            return np.array([float(parts[0])])
+        if len(parts) != 3:
+            raise ValueError
+        a, b, n = float(parts[0]), float(parts[1]), int(parts[2])
+    except ValueError:
+        raise ValueError(f"{what} expects A:B:N (N a whole number ≥ 1) or a number, got {text!r}") from None
+    if n < 1 or not (math.isfinite(a) and math.isfinite(b)):
+        raise ValueError(f"{what} expects A:B:N with finite A, B and N ≥ 1, got {text!r}")
+    return np.linspace(a, b, n)
+
+
+def time_to_balance(rows: np.ndarray) -> float:
+    """The first recorded instant from which the state stays balanced to the end; NaN if the end is not."""
+    inside = ((np.abs(wrap_deg(rows["theta_b_deg"])) <= BALANCE_ANGLE_DEG)
+              & (np.abs(wrap_deg(rows["theta_p_deg"])) <= BALANCE_ANGLE_DEG)
+              & (np.abs(rows["omega_b"]) <= BALANCE_RATE) & (np.abs(rows["omega_p"]) <= BALANCE_RATE))
+    if not inside[-1]:
+        return math.nan
+    outside = np.flatnonzero(~inside)
+    return float(rows["time"][outside[-1] + 1] if outside.size else rows["time"][0])
+
+
+def evaluate(rows: np.ndarray) -> dict[str, float]:
+    """The result of one run: balanced (0/1), time_to_balance, peak |τ|, peak |i_a| and the final angles."""
+    t = time_to_balance(rows)
+    return {"balanced": int(not math.isnan(t) and t <= rows["time"][-1] - BALANCE_WINDOW + 1e-9),
+            "time_to_balance": t, "peak_tau": float(np.abs(rows["tau"]).max()),
+            "peak_i_a": float(np.abs(rows["i_a"]).max()),
+            "final_theta_b_deg": float(wrap_deg(rows["theta_b_deg"][-1])),
+            "final_theta_p_deg": float(wrap_deg(rows["theta_p_deg"][-1]))}
+
+
+def run_point(scenario: Scenario, assignments: Sequence[str]) -> dict[str, float]:
+    """One direct simulation of ``scenario`` with ``instance.name=value`` assignments, evaluated."""
+    from .direct import simulate_direct
+
+    return evaluate(simulate_direct(scenario.with_set(list(assignments)).to_setup()))
+
+
+def _run_chunk(scenario: Scenario, chunk: list[tuple[str, ...]]) -> list[dict[str, float]]:
+    return [run_point(scenario, a) for a in chunk]
+
+
+@dataclass
+class Cluster:
+    """A Dask client: on an existing scheduler (``address``) or on a local cluster, one process per core."""
+
+    address: str | None = None
+    workers: int | None = None
+
+    def __enter__(self):
+        from distributed import Client, LocalCluster
+
+        if self.address:
+            try:
+                self.client = Client(self.address, timeout="10s")
+            except OSError as exc:
+                raise ValueError(f"no Dask scheduler at {self.address}: {exc}") from None
+            self.cluster = None
+        else:
+            import os
+
+            self.cluster = LocalCluster(n_workers=self.workers or os.cpu_count() or 1, threads_per_worker=1,
+                                        processes=True, dashboard_address=":0")
+            self.client = Client(self.cluster)
+        return self.client
+
+    def __exit__(self, *exc):
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str | None = None,
+               workers: int | None = None, progress: bool | None = None, client=None) -> list[dict[str, float]]:
+    """Run every point (a tuple of assignments) on Dask; results in the order of ``points``.
+
+    The cluster: ``client`` (a distributed.Client to reuse), else the scheduler at ``scheduler``,
+    else a local one with ``workers`` processes (default: one per core). Every point is checked
+    before anything runs: a bad name or value raises ValueError at once. ``progress``: a tqdm bar
+    on stderr (default: when stderr is a terminal).
+    """
+    for point in points[:1] + points[-1:]:
+        scenario.with_set(list(point))
+    from distributed import as_completed
+    from tqdm import tqdm
+
+    chunks = [points[i:i + POINTS_PER_TASK] for i in range(0, len(points), POINTS_PER_TASK)]
+    show = sys.stderr.isatty() if progress is None else progress
+    results: list[list[dict[str, float]] | None] = [None] * len(chunks)
+    with contextlib.nullcontext(client) if client else Cluster(scheduler, workers) as client, \
+            tqdm(total=len(points), disable=not show, unit="run") as bar:
+        scattered = client.scatter(scenario, broadcast=True, hash=False)
+        futures = {client.submit(_run_chunk, scattered, chunk, pure=False): i for i, chunk in enumerate(chunks)}
+        for future in as_completed(futures):
+            results[futures[future]] = future.result()
+            bar.update(len(chunks[futures[future]]))
+    return [r for chunk in results for r in chunk]
+
+
+# ----- region of attraction ---------------------------------------------------------------------
+def roa_map(scenario: Scenario, theta_b_deg, theta_p_deg, omega_b=(0.0,), omega_p=(0.0,), **run) -> np.ndarray:
+    """Balanced or not from every start of the grid (θb, θp in degrees, rates in rad/s).
+
+    Returns a structured array: the four start values, then the fields of ``evaluate``.
+    ``run``: client, scheduler, workers, progress (see ``run_points``).
+    """
+    grid = [(tb, tp, wb, wp) for tb in theta_b_deg for tp in theta_p_deg for wb in omega_b for wp in omega_p]
+    points = [tuple(f"{key}={float(v)!r}" for (_, key), v in zip(ROA_AXES, start, strict=True)) for start in grid]
+    return _table([name for name, _ in ROA_AXES], grid, run_points(scenario, points, **run))
+
+
+# ----- parameter sweeps and Monte Carlo ---------------------------------------------------------
+def scenario_value(scenario: Scenario, name: str) -> float:
+    """The scenario's value of a ``--set`` name (``plant.m_p``, ``controller.alpha_deg``), in that name's unit."""
+    if "." not in name:
+        raise ValueError(f"expected instance.name, got {name!r}")
+    instance, key = name.split(".", 1)
+    if instance not in scenario.instances:
+        raise ValueError(f"unknown instance {instance!r} in {name!r}; this system has {', '.join(scenario.instances)}")
+    table = parameters(instance)
+    base = key[: -len("_deg")] if key.endswith("_deg") and key not in table else key
+    if base not in table or (base != key and table[base]["unit"] != "rad"):
+        raise ValueError(f"unknown parameter {name}")
+    if table[base]["type"] != "Real":
+        raise ValueError(f"{name} is not a Real parameter; only Reals can be spread")
+    value = float(scenario.params[instance].get(base, table[base]["start"]))
+    return math.degrees(value) if base != key else value
+
+
+def sweep(scenario: Scenario, vary: dict[str, Sequence[float]] | None = None, monte_carlo: int = 0,
+          spread: dict[str, float] | None = None, seed: int = 0, **run) -> np.ndarray:
+    """A grid over ``vary`` (name → values), each grid point repeated ``monte_carlo`` times (0: once) with
+    every name in ``spread`` (name → percent) drawn uniformly within ±percent of the scenario's value.
+
+    Returns a structured array: the varied and drawn values, then the fields of ``evaluate``.
+    """
+    vary, spread = dict(vary or {}), dict(spread or {})
+    if spread and not monte_carlo:
+        raise ValueError("--spread needs --monte-carlo N")
+    if not vary and not (monte_carlo and spread):
+        raise ValueError("nothing to sweep: give --vary NAME=A:B:N, or --monte-carlo N with --spread NAME=P%")
+    for name in set(vary) & set(spread):
+        raise ValueError(f"{name} is both varied and spread")
+    names = list(vary) + list(spread)
+    grid: list[tuple[float, ...]] = [()]
+    for values in vary.values():
+        grid = [g + (float(v),) for g in grid for v in values]
+    rng = np.random.default_rng(seed)
+    centres = {name: scenario_value(scenario, name) for name in spread}
+    rows = []
+    for g in grid:
+        for _ in range(max(1, monte_carlo)):
+            drawn = tuple(centres[n] * (1.0 + spread[n] / 100.0 * rng.uniform(-1.0, 1.0)) for n in spread)
+            rows.append(g + drawn)
+    points = [tuple(f"{n}={v!r}" for n, v in zip(names, row, strict=True)) for row in rows]
+    return _table(names, rows, run_points(scenario, points, **run))
+
+
+def parse_assignment_range(text: str) -> tuple[str, np.ndarray]:
+    """``NAME=A:B:N`` → (NAME, values)."""
+    if "=" not in text:
+        raise ValueError(f"--vary expects NAME=A:B:N, got {text!r}")
+    name, raw = text.split("=", 1)
+    return name.strip(), parse_range(raw, f"--vary {name.strip()}")
+
+
+def parse_spread(text: str) -> tuple[str, float]:
+    """``NAME=P%`` (or ``NAME=P``) → (NAME, P), P > 0."""
+    if "=" not in text:
+        raise ValueError(f"--spread expects NAME=P%, got {text!r}")
+    name, raw = text.split("=", 1)
+    value = parse_value(raw.strip().rstrip("%"), text)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value < 100.0:
+        raise ValueError(f"--spread {text!r}: P must be a percentage between 0 and 100")
+    return name.strip(), float(value)
+
+
+def _table(names: list[str], inputs: list[tuple[float, ...]], results: list[dict[str, float]]) -> np.ndarray:
+    fields = list(results[0]) if results else []
+    dtype = [(n.replace(".", "_"), "f8") for n in names] + [(f, "i4" if f == "balanced" else "f8") for f in fields]
+    out = np.zeros(len(inputs), dtype=dtype)
+    for i, (values, result) in enumerate(zip(inputs, results, strict=True)):
+        out[i] = tuple(values) + tuple(result[f] for f in fields)
+    return out
+
+
+def success_fraction(table: np.ndarray) -> float:
+    return float(np.mean(table["balanced"])) if len(table) else math.nan
+
+
+def write_table(path, table: np.ndarray, drop: Callable[[str], bool] = lambda name: False) -> None:
+    """CSV of a sweep or map, one header row; ``drop`` names columns to leave out."""
+    import os
+    from pathlib import Path
+
+    names = [n for n in table.dtype.names if not drop(n)]
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.partial")
+    fmt = ["%d" if table.dtype[n].kind == "i" else "%.10g" for n in names]
+    try:
+        np.savetxt(tmp, np.column_stack([table[n] for n in names]) if len(table) else np.zeros((0, len(names))),
+                   fmt=fmt, delimiter=",", header=",".join(names), comments="")
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def summary_line(table: np.ndarray) -> str:
+    n = len(table)
+    return f"{int(np.sum(table['balanced']))} of {n} runs balanced ({100 * success_fraction(table):.1f} %)"
+
+
+
+# ----- plots --------------------------------------------------------------------------------------
+def plot_roa(table: np.ndarray, path, title: str = "", box_deg: tuple[float, float] = (0.6, 1.2)):
+    """The map over (θb, θp) at the first rates of the grid: time to balance as colour, failures as
+    crosses, the region of attraction of Eq. 4.18 as a box."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    first = (table["omega_b"] == table["omega_b"][0]) & (table["omega_p"] == table["omega_p"][0])
+    t = table[first]
+    ok = t["balanced"] == 1
+    fig, ax = plt.subplots(figsize=(6, 4.8), constrained_layout=True)
+    sc = ax.scatter(t["theta_b_deg"][ok], t["theta_p_deg"][ok], c=t["time_to_balance"][ok], s=18, cmap="viridis",
+                    label="balanced")
+    ax.scatter(t["theta_b_deg"][~ok], t["theta_p_deg"][~ok], marker="x", s=14, color="0.5", label="failed")
+    if ok.any():
+        fig.colorbar(sc, ax=ax, label="time to balance [s]")
+    bx, bp = box_deg
+    ax.add_patch(matplotlib.patches.Rectangle((-bx, -bp), 2 * bx, 2 * bp, fill=False, color="C3",
+                                              label="Eq. 4.18 region"))
+    ax.set_xlabel(r"$\theta_b(0)$ [deg]")
+    ax.set_ylabel(r"$\theta_p(0)$ [deg]")
+    ax.legend(loc="upper right", fontsize=7)
+    ax.set_title(f"{title} (ω_b = {t['omega_b'][0]:g}, ω_p = {t['omega_p'][0]:g} rad/s)", fontsize=8)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def plot_sweep(table: np.ndarray, varied: list[str], path, title: str = ""):
+    """One varied name: the success fraction (over the Monte Carlo draws) against it; two: a map of it.
+    Returns the path, or None for any other number of varied names."""
+    if len(varied) not in (1, 2):
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cols = [v.replace(".", "_") for v in varied]
+    keys = np.unique(np.column_stack([table[c] for c in cols]), axis=0)
+    frac = np.array([np.mean(table["balanced"][np.all(np.column_stack([table[c] for c in cols]) == k, axis=1)])
+                     for k in keys])
+    fig, ax = plt.subplots(figsize=(6, 4.2), constrained_layout=True)
+    if len(varied) == 1:
+        ax.plot(keys[:, 0], frac, "o-")
+        ax.set_xlabel(varied[0])
+        ax.set_ylabel("balanced fraction")
+        ax.set_ylim(-0.05, 1.05)
+    else:
+        sc = ax.scatter(keys[:, 0], keys[:, 1], c=frac, cmap="viridis", vmin=0.0, vmax=1.0, s=40, marker="s")
+        fig.colorbar(sc, ax=ax, label="balanced fraction")
+        ax.set_xlabel(varied[0])
+        ax.set_ylabel(varied[1])
+    ax.grid(True, alpha=0.3)
+    ax.set_title(title, fontsize=8)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
