@@ -42,6 +42,9 @@ references: $(STAMP)
 report: $(STAMP)
 	$(VENV)/bin/acrobike report
 
-.PHONY: bench
+.PHONY: bench bench-sweep
 bench: $(STAMP) $(FMU_STAMP)
 	$(PY) -m orchestrator.bench
+
+bench-sweep: $(STAMP) $(FMU_STAMP)
+	$(PY) -m orchestrator.bench_sweep

@@ -194,7 +194,7 @@ def sweep(scenario: Scenario, vary: dict[str, Sequence[float]] | None = None, mo
         for _ in range(max(1, monte_carlo)):
             drawn = tuple(centres[n] * (1.0 + spread[n] / 100.0 * rng.uniform(-1.0, 1.0)) for n in spread)
             rows.append(g + drawn)
-    points = [tuple(f"{n}={v!r}" for n, v in zip(names, row, strict=True)) for row in rows]
+    points = [tuple(f"{n}={float(v)!r}" for n, v in zip(names, row, strict=True)) for row in rows]
     return _table(names, rows, run_points(scenario, points, **run))
 
 
