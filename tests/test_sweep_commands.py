@@ -143,3 +143,13 @@ def test_a_started_dask_scheduler_and_worker_give_the_local_result(tmp_path):
             p.terminate()
         for p in procs:
             p.wait(timeout=20)
+
+
+def test_the_sweep_api_is_importable_from_the_package():
+    import orchestrator
+    from orchestrator.scenario import load_scenario as loader
+
+    assert orchestrator.roa_map is sweeps.roa_map and orchestrator.sweep is sweeps.sweep
+    assert orchestrator.load_scenario is loader
+    with pytest.raises(AttributeError, match="no attribute 'simulate_all'"):
+        orchestrator.simulate_all  # noqa: B018
