@@ -341,16 +341,18 @@ def number_cells(scenario: Scenario, rows: np.ndarray, twin_rows: np.ndarray | N
     return cells
 
 
-SCENARIO_HEADER = ("| scenario | quantity | thesis | thesis timing | 1 kHz | match |\n"
-                   "|---|---|---|---|---|---|")
+SCENARIO_HEADER = ("| scenario | quantity | thesis | thesis timing | 1 kHz | match | test |\n"
+                   "|---|---|---|---|---|---|---|")
 
 
 def scenario_lines(name: str, rows: np.ndarray, twin_rows: np.ndarray | None) -> list[str]:
+    """The scenario's rows of the table; the test column names the parameters of tests/test_scenarios.py."""
     scenario = load_scenario(name)
     first = f"[{name}](figures/{name}.png) ({period_text(scenario)})"
+    test = "`test_scenarios.py` " + ", ".join(f"[{n}]" for n in (name, twin_of(name)) if n)
     lines = []
     for i, cells in enumerate(number_cells(scenario, rows, twin_rows)):
-        lines.append(_cells(first if i == 0 else "", *cells))
+        lines.append(_cells(first if i == 0 else "", *cells, test if i == 0 else ""))
     return lines
 
 
