@@ -41,7 +41,8 @@ def _at_approach(rows: np.ndarray, a: str, b: str) -> float:
     return float(max(abs(va), abs(vb)))
 
 
-def _lqr_time(rows: np.ndarray) -> float:
+def lqr_time(rows: np.ndarray) -> float:
+    """The first recorded instant in LQR balance mode; NaN if it never engages."""
     i = np.flatnonzero(rows["mode"] == MODE_BALANCE)
     return float(rows["time"][i[0]]) if i.size else math.nan
 
@@ -52,10 +53,10 @@ def _swings(rows: np.ndarray) -> float:
     return float(np.count_nonzero(np.diff(half_turns)))
 
 
-def _contacts(rows: np.ndarray) -> float:
-    """Arrivals of the bicycle on its limit (at_limit_b becoming non-zero)."""
-    flags = rows["at_limit_b"]
-    return float(np.count_nonzero((flags[1:] != 0) & (flags[1:] != flags[:-1])) + int(flags[0] != 0))
+def contacts(rows: np.ndarray, link: str = "at_limit_b") -> int:
+    """Arrivals of a link on its limit (``link``, at_limit_b or at_limit_p, becoming non-zero)."""
+    flags = rows[link]
+    return int(np.count_nonzero((flags[1:] != 0) & (flags[1:] != flags[:-1])) + int(flags[0] != 0))
 
 
 NUMBERS: dict[str, tuple[str, Callable[[np.ndarray], float]]] = {
@@ -70,9 +71,9 @@ NUMBERS: dict[str, tuple[str, Callable[[np.ndarray], float]]] = {
     "max_tau": ("max τ [N m]", lambda r: float(r["tau"].max())),
     "peak_abs_tau": ("peak |τ| [N m]", lambda r: float(np.abs(r["tau"]).max())),
     "peak_abs_i_a": ("peak |i_a| [A]", lambda r: float(np.abs(r["i_a"]).max())),
-    "lqr_time": ("LQR engages at [s]", _lqr_time),
+    "lqr_time": ("LQR engages at [s]", lqr_time),
     "swings": ("passes through hanging", _swings),
-    "contacts_b": ("bicycle limit contacts", _contacts),
+    "contacts_b": ("bicycle limit contacts", lambda r: float(contacts(r))),
     "approach_deg": ("closest approach max(|θb|, |θp|) [deg]", lambda r: _at_approach(r, "theta_b_deg", "theta_p_deg")),
     "approach_time": ("time of closest approach [s]", lambda r: float(r["time"][_approach_index(r)])),
     "approach_rate": ("max(|ωb|, |ωp|) there [rad/s]", lambda r: _at_approach(r, "omega_b", "omega_p")),

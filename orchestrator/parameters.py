@@ -70,18 +70,25 @@ def checked_value(instance: str, name: str, value: Any) -> Any:
     return value
 
 
-def resolve_name(instance: str, name: str, value: Any) -> tuple[str, Any]:
-    """Map ``name`` (or its ``*_deg`` alias for an angle) to the SI parameter name and checked value."""
+def si_name(instance: str, name: str) -> tuple[str, bool]:
+    """(SI parameter name, whether ``name`` is its ``*_deg`` alias); ValueError for an unknown name."""
     table = parameters(instance)
     if name in table:
-        return name, checked_value(instance, name, value)
-    if name.endswith("_deg"):
-        base = name[: -len("_deg")]
-        if base in table and table[base]["unit"] == "rad":
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"{instance}.{name} must be a number, got {value!r}")
-            return base, checked_value(instance, base, math.radians(value))
+        return name, False
+    base = name[: -len("_deg")]
+    if name.endswith("_deg") and base in table and table[base]["unit"] == "rad":
+        return base, True
     raise ValueError(f"unknown parameter {instance}.{name}")
+
+
+def resolve_name(instance: str, name: str, value: Any) -> tuple[str, Any]:
+    """Map ``name`` (or its ``*_deg`` alias for an angle) to the SI parameter name and checked value."""
+    base, in_deg = si_name(instance, name)
+    if not in_deg:
+        return base, checked_value(instance, base, value)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{instance}.{name} must be a number, got {value!r}")
+    return base, checked_value(instance, base, math.radians(value))
 
 
 def _by_code(codes: dict[str, int], value: Any) -> str:

@@ -16,19 +16,23 @@ def columns(rows: np.ndarray, with_motor: bool) -> list[str]:
 
 
 def write_csv(path: Path, rows: np.ndarray, with_motor: bool) -> Path:
-    """Write the recorded rows; integer columns as integers, the rest with 12 significant digits.
+    """Write the recorded rows; integer columns as integers, the rest with 12 significant digits."""
+    return write_table(path, rows, columns(rows, with_motor))
+
+
+def write_table(path: Path, table: np.ndarray, names: list[str], digits: int = 12) -> Path:
+    """A CSV of the named columns of a structured array: one header row, integer columns as integers.
 
     Written to a temporary file beside ``path`` and renamed: ``path`` is either the old file or
     the complete new one, never a part.
     """
-    names = columns(rows, with_motor)
-    fmt = ["%d" if rows.dtype[n].kind == "i" else "%.12g" for n in names]
+    fmt = ["%d" if table.dtype[n].kind == "i" else f"%.{digits}g" for n in names]
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    table = np.column_stack([rows[n] for n in names])
+    data = np.column_stack([table[n] for n in names]) if len(table) else np.zeros((0, len(names)))
     tmp = path.with_name(f".{path.name}.partial")
     try:
-        np.savetxt(tmp, table, fmt=fmt, delimiter=",", header=",".join(names), comments="")
+        np.savetxt(tmp, data, fmt=fmt, delimiter=",", header=",".join(names), comments="")
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)

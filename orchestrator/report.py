@@ -443,9 +443,9 @@ def build(halving: bool = True, workers: int | None = None, figures: Path = FIGU
     """Run everything and return the report's text (plots written to ``figures``)."""
     names = scenario_names()
     jobs = [(n, {}) for n in names]
-    fast = [n for n in figure_names() if n.startswith("fig")]
+    figures_only = [n for n in figure_names() if n.startswith("fig")]
     if halving:
-        jobs += [(n, {"period_factor": 0.5}) for n in fast]
+        jobs += [(n, {"period_factor": 0.5}) for n in figures_only]
     jobs += [(n, {"assignments": sat2_assignments(mode, level)}) for n in SAT2_SCENARIOS
              for _, mode, level in SAT2_READINGS[1:]]
     results = run_all(jobs, workers, log)
@@ -461,7 +461,7 @@ def build(halving: bool = True, workers: int | None = None, figures: Path = FIGU
         plot_figure(name, rows_of(name), twin_rows, figures)
     halving_table = [HALVING_HEADER]
     if halving:
-        for name in fast:
+        for name in figures_only:
             halving_table += halving_lines(name, rows_of(name), rows_of(name, period_factor=0.5))
     else:
         halving_table.append("| (not run: `acrobike report --no-halving`) | | | | | | | |")

@@ -19,8 +19,9 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from . import recording
 from .numbers import wrap_deg
-from .parameters import parameters
+from .parameters import parameters, si_name
 from .scenario import Scenario, parse_value
 
 BALANCE_WINDOW = 0.5  # s
@@ -117,9 +118,10 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
     """Run every point (a tuple of assignments) on Dask; results in the order of ``points``.
 
     The cluster: ``client`` (a distributed.Client to reuse), else the scheduler at ``scheduler``,
-    else a local one with ``workers`` processes (default: one per core). Every point is checked
-    before anything runs: a bad name or value raises ValueError at once. ``progress``: a tqdm bar
-    on stderr (default: when stderr is a terminal).
+    else a local one with ``workers`` processes (default: one per core). The first and last points
+    (a grid's corners) are checked before anything runs, so a bad name or an out-of-range grid
+    raises ValueError at once; a bad Monte Carlo draw raises it from its worker. ``progress``: a
+    tqdm bar on stderr (default: when stderr is a terminal).
     """
     for point in points[:1] + points[-1:]:
         scenario.with_set(list(point))
@@ -159,14 +161,12 @@ def scenario_value(scenario: Scenario, name: str) -> float:
     instance, key = name.split(".", 1)
     if instance not in scenario.instances:
         raise ValueError(f"unknown instance {instance!r} in {name!r}; this system has {', '.join(scenario.instances)}")
-    table = parameters(instance)
-    base = key[: -len("_deg")] if key.endswith("_deg") and key not in table else key
-    if base not in table or (base != key and table[base]["unit"] != "rad"):
-        raise ValueError(f"unknown parameter {name}")
-    if table[base]["type"] != "Real":
+    base, in_deg = si_name(instance, key)
+    spec = parameters(instance)[base]
+    if spec["type"] != "Real":
         raise ValueError(f"{name} is not a Real parameter; only Reals can be spread")
-    value = float(scenario.params[instance].get(base, table[base]["start"]))
-    return math.degrees(value) if base != key else value
+    value = float(scenario.params[instance].get(base, spec["start"]))
+    return math.degrees(value) if in_deg else value
 
 
 def sweep(scenario: Scenario, vary: dict[str, Sequence[float]] | None = None, monte_carlo: int = 0,
@@ -230,22 +230,9 @@ def success_fraction(table: np.ndarray) -> float:
     return float(np.mean(table["balanced"])) if len(table) else math.nan
 
 
-def write_table(path, table: np.ndarray, drop: Callable[[str], bool] = lambda name: False) -> None:
+def write_table(path, table: np.ndarray, drop: Callable[[str], bool] = lambda name: False):
     """CSV of a sweep or map, one header row; ``drop`` names columns to leave out."""
-    import os
-    from pathlib import Path
-
-    names = [n for n in table.dtype.names if not drop(n)]
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.partial")
-    fmt = ["%d" if table.dtype[n].kind == "i" else "%.10g" for n in names]
-    try:
-        np.savetxt(tmp, np.column_stack([table[n] for n in names]) if len(table) else np.zeros((0, len(names))),
-                   fmt=fmt, delimiter=",", header=",".join(names), comments="")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    return recording.write_table(path, table, [n for n in table.dtype.names if not drop(n)], digits=10)
 
 
 def summary_line(table: np.ndarray) -> str:

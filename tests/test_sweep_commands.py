@@ -23,7 +23,7 @@ def _scenario(stop_time=3.0):
 
 
 def _rows(theta_b_deg, tail_deg):
-    """A synthetic trace: 0.1 ms records, θb as given, everything else 0, θp = tail_deg from t = 1 s."""
+    """A synthetic trace: 1 ms records over 2 s, θb as given, θp = tail_deg from t = 1 s, everything else 0."""
     t = np.arange(0.0, 2.0 + 1e-9, 1e-3)
     rows = np.zeros(len(t), dtype=RECORD_DTYPE)
     rows["time"], rows["theta_b_deg"] = t, theta_b_deg
