@@ -22,13 +22,21 @@ $(FMU_STAMP): $(STAMP) $(FMU_SOURCES)
 
 fmus: $(FMU_STAMP)
 
+# the batch engine, compiled by numba into its cache (recompiled when a module compiled into it changes)
+BATCH_STAMP := build/.batch-compiled
+BATCH_SOURCES := $(wildcard plant/*.py controller/*.py motor/*.py orchestrator/batch.py)
+$(BATCH_STAMP): $(STAMP) $(BATCH_SOURCES)
+	mkdir -p build
+	$(PY) -m orchestrator.batch
+	touch $@
+
 run: $(STAMP) $(FMU_STAMP)
 	$(VENV)/bin/acrobike run default --plot --out results
 
-test: $(STAMP) $(FMU_STAMP)
+test: $(STAMP) $(FMU_STAMP) $(BATCH_STAMP)
 	$(PY) -m pytest -q
 
-test-slow: $(STAMP)
+test-slow: $(STAMP) $(BATCH_STAMP)
 	$(PY) -m pytest -q -m slow
 
 clean:
@@ -46,5 +54,5 @@ report: $(STAMP)
 bench: $(STAMP) $(FMU_STAMP)
 	$(PY) -m orchestrator.bench
 
-bench-sweep: $(STAMP) $(FMU_STAMP)
+bench-sweep: $(STAMP) $(FMU_STAMP) $(BATCH_STAMP)
 	$(PY) -m orchestrator.bench_sweep

@@ -80,13 +80,20 @@ class Supervisor:
                 raise ValueError(f"input {('theta_b', 'theta_p', 'omega_b', 'omega_p')[i]} must be finite, got {v!r}")
         n_first = max(self._n_next, math.ceil(t / T - _SAMPLE_TOL))  # first sample instant at or after t
         n_end = math.ceil((t + h) / T - _SAMPLE_TOL)  # first sample instant at or after t + h
-        if n_end - n_first > MAX_SAMPLES_PER_STEP:
-            raise ValueError(f"a step of {h!r} s spans {n_end - n_first} samples of {T!r} s; "
-                             f"at most {MAX_SAMPLES_PER_STEP} are allowed per step")
+        self._check_samples(h, n_end - n_first)
         for n in range(n_first, n_end):
             self.sample(n * T, x)
         self._n_next = max(self._n_next, n_end)
         return self.tau_ref
+
+    def check_step(self, h: float) -> None:
+        """ValueError if the first step of length h, from t = 0, would span more than ``MAX_SAMPLES_PER_STEP``."""
+        self._check_samples(h, math.ceil(h / self.params.sample_period - _SAMPLE_TOL))
+
+    def _check_samples(self, h: float, n: int) -> None:
+        if n > MAX_SAMPLES_PER_STEP:
+            raise ValueError(f"a step of {h!r} s spans {n} samples of {self.params.sample_period!r} s; "
+                             f"at most {MAX_SAMPLES_PER_STEP} are allowed per step")
 
     def sample(self, t: float, x) -> float:
         """Compute τ_ref from the state x at sample time t and update the mode. [N m]"""

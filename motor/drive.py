@@ -162,10 +162,7 @@ class DCMotorDrive:
         DriveOutputs
             tau [N m], i_a [A] and v_a [V] at the end of the step.
         """
-        num, den = self._step_ratio(h)
-        if num > MAX_SAMPLES_PER_STEP:
-            raise ValueError(f"a step of {h!r} s spans {num} current-loop samples of T_s = {self._T_s!r} s; "
-                             f"at most {MAX_SAMPLES_PER_STEP} are allowed per step")
+        num, den = self.step_ratio(h)
         self._omega_m = w_m = self._R * omega_p
         i_ref = tau_ref / (self._R * self._phi_m)
         self._i_ref = min(max(i_ref, -self._I_max), self._I_max)
@@ -191,14 +188,17 @@ class DCMotorDrive:
         self._p, self._q = p // g, q // g
         return DriveOutputs(self.tau, self._i, self._v)
 
-    def _step_ratio(self, h: float) -> tuple[int, int]:
-        """h/T_s as (m, 1) or (1, m); ValueError otherwise."""
+    def step_ratio(self, h: float) -> tuple[int, int]:
+        """h/T_s as (m, 1) or (1, m), m·T_s at most ``MAX_SAMPLES_PER_STEP`` samples; ValueError otherwise."""
         r = h / self._T_s
         if not (math.isfinite(r) and r > 0.0):
             raise ValueError(f"step h = {h!r} s must be finite and > 0")
         if r >= 1.0:
             m = round(r)
             if abs(r - m) <= _RATIO_TOL * m:
+                if m > MAX_SAMPLES_PER_STEP:
+                    raise ValueError(f"a step of {h!r} s spans {m} current-loop samples of T_s = {self._T_s!r} s; "
+                                     f"at most {MAX_SAMPLES_PER_STEP} are allowed per step")
                 return m, 1
         else:
             m = round(1.0 / r)

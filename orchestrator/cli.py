@@ -130,7 +130,7 @@ def _cmd_host_env(args) -> int:
 def _sweep_scenario(args):
     from .scenario import load_scenario
 
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario).with_set(args.set or [])
     if args.stop_time is not None:
         scenario.stop_time = args.stop_time
         scenario.check()
@@ -146,7 +146,7 @@ def _cmd_roa(args) -> int:
     axes = [sweeps.parse_range(text, option) for text, option in (
         (args.theta_b_deg, "--theta-b-deg"), (args.theta_p_deg, "--theta-p-deg"), (args.omega_b, "--omega-b"),
         (args.omega_p, "--omega-p"))]
-    table = sweeps.roa_map(scenario, *axes, scheduler=args.scheduler, workers=args.workers)
+    table = sweeps.roa_map(scenario, *axes, scheduler=args.scheduler, workers=args.workers, engine=args.engine)
     out = Path(args.out)
     motor = "motor" in scenario.instances
     sweeps.write_table(out / "roa.csv", table, drop=lambda n: n.startswith("final_") or (n == "peak_i_a" and not motor))
@@ -165,7 +165,7 @@ def _cmd_sweep(args) -> int:
     if args.monte_carlo is not None and args.monte_carlo < 1:
         raise UsageError(f"--monte-carlo must be at least 1, got {args.monte_carlo}")
     table = sweeps.sweep(scenario, vary, args.monte_carlo or 0, spread, args.seed, scheduler=args.scheduler,
-                         workers=args.workers)
+                         workers=args.workers, engine=args.engine)
     out = Path(args.out)
     motor = "motor" in scenario.instances
     sweeps.write_table(out / "sweep.csv", table, drop=lambda n: n == "peak_i_a" and not motor)
@@ -197,7 +197,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results", help="output folder (default: results)")
     p.add_argument("--plot", action="store_true", help="also write a PNG plot")
     p.add_argument("--set", action="append", metavar="NAME=VALUE",
-                   help="instance.name=value: SI, or name_deg for an angle; true/false for a Boolean")
+                   help="instance.name=value: SI, or name_deg for an angle; true/false for a Boolean; "
+                        "disturbance.magnitude, .start, .duration set the push")
     p.add_argument("--stop-time", type=float, help="override the stop time, s")
     p.add_argument("--direct", action="store_true", help="run the Python models in-process instead of the FMUs")
     p.set_defaults(func=_cmd_run)
@@ -236,6 +237,12 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--out", default="results", help="output folder (default: results)")
         p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
         p.add_argument("--workers", type=int, help="processes of the local cluster (default: one per core)")
+        p.add_argument("--set", action="append", metavar="NAME=VALUE",
+                       help="instance.name=value applied to the scenario first, as for run (also "
+                            "disturbance.magnitude, .start, .duration)")
+        p.add_argument("--engine", choices=("batch", "scalar"), default="batch",
+                       help="batch: compiled, many runs per task (default); scalar: simulate_direct, one at a time; "
+                            "the same numbers")
     p = sub.add_parser("report", help="run every claim and scenario and write docs/reproduction.md")
     p.add_argument("--out", help="the report's path (default: docs/reproduction.md; plots beside it in figures/)")
     p.add_argument("--workers", type=int, help="worker processes (default: one per core)")

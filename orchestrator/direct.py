@@ -85,17 +85,27 @@ class Setup:
     max_substep: float = 1e-4
 
 
-def simulate_direct(setup: Setup, progress=None, stop=None) -> np.ndarray:
-    """Run the setup in-process; returns a structured array of RECORD_DTYPE rows.
+@dataclass
+class Blocks:
+    """The blocks of a setup, reset to its start, and their steps as whole numbers of the base step h."""
 
-    ``progress``, if given, is called with the fraction done from time to time; ``stop``, if
-    given, at each output instant: when it returns true the run ends with Interrupted.
-    """
+    plant: BicyclePlant
+    controller: Supervisor
+    drive: DCMotorDrive | None
+    h: float
+    n_plant: int
+    n_motor: int
+    n_ctrl: int
+    n_out: int
+    n_steps: int
+
+
+def build(setup: Setup) -> Blocks:
+    """The setup's plant, controller and drive; a rate, stop time, step or parameter that does not fit raises
+    ValueError, so that the loop raises only the model's own errors."""
     rates = setup.rates
-    h = rates.base
     n_plant, n_motor, n_ctrl, n_out = (rates.ratio(k) for k in ("plant", "motor", "controller", "output"))
-    n_steps = base_steps(setup.stop_time, h, "stop_time")
-
+    n_steps = base_steps(setup.stop_time, rates.base, "stop_time")
     plant_params = setup.plant
     if setup.motor is not None and setup.motor.reflect_rotor_inertia:
         # the rotor turns at θ̇b + R·θ̇p: its inertia belongs in the plant's M(θ)
@@ -104,6 +114,28 @@ def simulate_direct(setup: Setup, progress=None, stop=None) -> np.ndarray:
     plant.reset(*setup.x0)
     ctrl = Supervisor(setup.controller, setup.controller_model or setup.plant)
     drive = DCMotorDrive(setup.motor) if setup.motor is not None else None
+    # steps the blocks would refuse in the loop are refused here, before it
+    plant.substeps(n_plant * rates.base)
+    ctrl.check_step(n_ctrl * rates.base)
+    if drive is not None:
+        drive.step_ratio(n_motor * rates.base)
+    return Blocks(plant, ctrl, drive, rates.base, n_plant, n_motor, n_ctrl, n_out, n_steps)
+
+
+def simulate_direct(setup: Setup, progress=None, stop=None) -> np.ndarray:
+    """Run the setup in-process; returns a structured array of RECORD_DTYPE rows.
+
+    ``progress``, if given, is called with the fraction done from time to time; ``stop``, if
+    given, at each output instant: when it returns true the run ends with Interrupted.
+    """
+    return run_blocks(build(setup), setup.disturbance, progress, stop)
+
+
+def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> np.ndarray:
+    """Step built blocks to the end (simulate_direct without the set-up); the model's errors raise."""
+    plant, ctrl, drive = blocks.plant, blocks.controller, blocks.drive
+    h, n_plant, n_motor, n_ctrl, n_out, n_steps = (blocks.h, blocks.n_plant, blocks.n_motor, blocks.n_ctrl,
+                                                   blocks.n_out, blocks.n_steps)
     h_plant, h_motor, h_ctrl = n_plant * h, n_motor * h, n_ctrl * h
 
     rows = np.zeros(n_steps // n_out + 1, dtype=RECORD_DTYPE)
@@ -122,7 +154,7 @@ def simulate_direct(setup: Setup, progress=None, stop=None) -> np.ndarray:
             elif k % n_motor == 0:
                 drive.step(h_motor, tau_ref, x[3])
                 tau, i_a, v_a = drive.tau, drive.i_a, drive.v_a
-        tau_d = setup.disturbance(t)
+        tau_d = disturbance(t)
         if k % n_out == 0:
             if stop is not None and stop():
                 raise Interrupted(t)

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import copy
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -55,20 +55,29 @@ class Scenario:
     def instances(self) -> tuple[str, ...]:
         return SYSTEMS[self.system]
 
-    def with_set(self, assignments: list[str]) -> "Scenario":
-        """A copy with ``instance.name=value`` assignments applied (SI, or *_deg for angles)."""
+    def with_set(self, assignments: list[str], check: bool = True) -> "Scenario":
+        """A copy with ``instance.name=value`` assignments applied (SI, or *_deg for angles);
+        ``disturbance.magnitude``, ``.start`` and ``.duration`` set the push. ``check``: validate the
+        result (``check``); without it, ``to_setup`` and ``direct.build`` still refuse bad values."""
         new = copy.deepcopy(self)
         for text in assignments:
             if "=" not in text or "." not in text.split("=", 1)[0]:
                 raise ValueError(f"--set expects instance.name=value, got {text!r}")
             key, raw = text.split("=", 1)
             instance, name = key.split(".", 1)
+            value = parse_value(raw, text)
+            if instance == "disturbance":
+                if isinstance(value, bool) or not isinstance(value, (int, float)):
+                    raise ValueError(f"--set {text!r}: the disturbance takes a number")
+                new.disturbance = replace(new.disturbance, **{disturbance_field(name): float(value)})
+                continue
             if instance not in new.instances:
                 raise ValueError(f"unknown instance {instance!r} in --set {text!r}; this system has "
-                                 f"{', '.join(new.instances)}")
-            si_name, si_value = resolve_name(instance, name, parse_value(raw, text))
+                                 f"{', '.join(new.instances)}, and disturbance")
+            si_name, si_value = resolve_name(instance, name, value)
             new.params[instance][si_name] = si_value
-        new.check()
+        if check:
+            new.check()
         return new
 
     def check(self) -> None:
@@ -102,6 +111,13 @@ class Scenario:
         return Setup(plant=plant, limit_model=limit_model, controller=controller, controller_model=model,
                      motor=motor, x0=x0, disturbance=self.disturbance, rates=self.rates,
                      stop_time=self.stop_time, max_substep=max_substep)
+
+
+def disturbance_field(name: str) -> str:
+    """A field of the push (disturbance.Pulse: magnitude N m, start s, duration s); ValueError otherwise."""
+    if name not in ("magnitude", "start", "duration"):
+        raise ValueError(f"unknown disturbance parameter {name!r}; known: magnitude (N m), start (s), duration (s)")
+    return name
 
 
 def scenario_names() -> list[str]:

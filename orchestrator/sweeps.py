@@ -1,12 +1,16 @@
 """Sweeps: region-of-attraction maps, parameter grids and seeded Monte Carlo, run on Dask.
 
 Each point is one direct simulation of a scenario with ``--set`` assignments applied (the
-same models as the FMUs, orchestrator.direct). The points run on a Dask cluster: a local
-one with a process per core by default, or an existing one given by its scheduler address
-(its workers need this package installed). A run counts as *balanced* when, over its last
-``BALANCE_WINDOW`` seconds, both angles stay within ``BALANCE_ANGLE_DEG`` of upright and both
-rates within ``BALANCE_RATE``; ``time_to_balance`` is the first output instant from which
-that holds to the end of the run.
+same models as the FMUs, orchestrator.direct), by one of two engines: ``batch`` (the default,
+orchestrator.batch: compiled, many runs per task, the same numbers to the last bit) or
+``scalar`` (``simulate_direct`` itself, one run at a time). The points run on a Dask cluster:
+a local one with a process per core by default, or an existing one given by its scheduler
+address (its workers need this package installed). A run counts as *balanced* when, over its
+last ``BALANCE_WINDOW`` seconds, both angles stay within ``BALANCE_ANGLE_DEG`` of upright and
+both rates within ``BALANCE_RATE``; ``time_to_balance`` is the first output instant from which
+that holds to the end of the run. A run that the model stops (a non-finite torque or state,
+a division by zero in a control law, too many limit events in a sub-step) is a row with
+``error`` 1, balanced 0 and NaN numbers.
 """
 
 from __future__ import annotations
@@ -22,15 +26,18 @@ import numpy as np
 from . import recording
 from .numbers import wrap_deg
 from .parameters import parameters, si_name
-from .scenario import Scenario, parse_value
+from .scenario import Scenario, disturbance_field, parse_value
 
 BALANCE_WINDOW = 0.5  # s
 BALANCE_ANGLE_DEG = 0.05  # deg
 BALANCE_RATE = 0.01  # rad/s
 BALANCE_TEXT = (f"both angles within {BALANCE_ANGLE_DEG} deg of upright and both rates within {BALANCE_RATE} rad/s "
                 f"over the last {BALANCE_WINDOW} s of the run")
-#: Points per Dask task: enough to hide the task overhead, few enough to balance the cores.
-POINTS_PER_TASK = 4
+#: Points per Dask task, by engine: enough to hide the task overhead, few enough to balance the cores.
+POINTS_PER_TASK = {"batch": 100, "scalar": 4}
+ENGINES = tuple(POINTS_PER_TASK)
+RESULT_FIELDS = ("balanced", "time_to_balance", "peak_tau", "peak_i_a", "final_theta_b_deg", "final_theta_p_deg",
+                 "error")
 ROA_AXES = (("theta_b_deg", "plant.theta_b0_deg"), ("theta_p_deg", "plant.theta_p0_deg"),
             ("omega_b", "plant.omega_b0"), ("omega_p", "plant.omega_p0"))
 
@@ -63,23 +70,49 @@ def time_to_balance(rows: np.ndarray) -> float:
 
 
 def evaluate(rows: np.ndarray) -> dict[str, float]:
-    """The result of one run: balanced (0/1), time_to_balance, peak |τ|, peak |i_a| and the final angles."""
+    """The result of one run: balanced (0/1), time_to_balance, peak |τ|, peak |i_a|, the final angles, error 0."""
     t = time_to_balance(rows)
     return {"balanced": int(not math.isnan(t) and t <= rows["time"][-1] - BALANCE_WINDOW + 1e-9),
             "time_to_balance": t, "peak_tau": float(np.abs(rows["tau"]).max()),
             "peak_i_a": float(np.abs(rows["i_a"]).max()),
             "final_theta_b_deg": float(wrap_deg(rows["theta_b_deg"][-1])),
-            "final_theta_p_deg": float(wrap_deg(rows["theta_p_deg"][-1]))}
+            "final_theta_p_deg": float(wrap_deg(rows["theta_p_deg"][-1])), "error": 0}
+
+
+def failed() -> dict[str, float]:
+    """The result of a run the model stopped: error 1, balanced 0, no numbers."""
+    return {name: math.nan for name in RESULT_FIELDS} | {"balanced": 0, "error": 1}
 
 
 def run_point(scenario: Scenario, assignments: Sequence[str]) -> dict[str, float]:
-    """One direct simulation of ``scenario`` with ``instance.name=value`` assignments, evaluated."""
-    from .direct import simulate_direct
+    """One direct simulation of ``scenario`` with ``instance.name=value`` assignments, evaluated.
 
-    return evaluate(simulate_direct(scenario.with_set(list(assignments)).to_setup()))
+    A bad assignment raises ValueError; a run the model stops gives ``failed()``.
+    """
+    from .direct import build, run_blocks
+
+    setup = scenario.with_set(list(assignments)).to_setup()
+    blocks = build(setup)
+    try:
+        return evaluate(run_blocks(blocks, setup.disturbance))
+    except (ValueError, RuntimeError, ArithmeticError):
+        return failed()
 
 
-def _run_chunk(scenario: Scenario, chunk: list[tuple[str, ...]]) -> list[dict[str, float]]:
+def run_batch(scenario: Scenario, points: Sequence[Sequence[str]]) -> list[dict[str, float]]:
+    """The points through the batch engine, in one call; results as ``run_point``'s."""
+    from .batch import simulate_batch
+
+    setups = [scenario.with_set(list(a), check=i == 0).to_setup() for i, a in enumerate(points)]
+    table, _ = simulate_batch(setups)
+    return [{name: float(row[name]) for name in RESULT_FIELDS[:-1]} | {"balanced": int(row["balanced"]),
+                                                                      "error": int(row["status"] != 0)}
+            for row in table]
+
+
+def _run_chunk(scenario: Scenario, chunk: list[tuple[str, ...]], engine: str) -> list[dict[str, float]]:
+    if engine == "batch":
+        return run_batch(scenario, chunk)
     return [run_point(scenario, a) for a in chunk]
 
 
@@ -114,8 +147,10 @@ class Cluster:
 
 
 def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str | None = None,
-               workers: int | None = None, progress: bool | None = None, client=None) -> list[dict[str, float]]:
-    """Run every point (a tuple of assignments) on Dask; results in the order of ``points``.
+               workers: int | None = None, progress: bool | None = None, client=None,
+               engine: str = "batch") -> list[dict[str, float]]:
+    """Run every point (a tuple of assignments) on Dask with ``engine`` (batch or scalar); results in the
+    order of ``points``.
 
     The cluster: ``client`` (a distributed.Client to reuse), else the scheduler at ``scheduler``,
     else a local one with ``workers`` processes (default: one per core). The first and last points
@@ -123,18 +158,22 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
     raises ValueError at once; a bad Monte Carlo draw raises it from its worker. ``progress``: a
     tqdm bar on stderr (default: when stderr is a terminal).
     """
+    if engine not in ENGINES:
+        raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     for point in points[:1] + points[-1:]:
         scenario.with_set(list(point))
     from distributed import as_completed
     from tqdm import tqdm
 
-    chunks = [points[i:i + POINTS_PER_TASK] for i in range(0, len(points), POINTS_PER_TASK)]
+    size = POINTS_PER_TASK[engine]
+    chunks = [points[i:i + size] for i in range(0, len(points), size)]
     show = sys.stderr.isatty() if progress is None else progress
     results: list[list[dict[str, float]] | None] = [None] * len(chunks)
     with contextlib.nullcontext(client) if client else Cluster(scheduler, workers) as client, \
             tqdm(total=len(points), disable=not show, unit="run") as bar:
         scattered = client.scatter(scenario, broadcast=True, hash=False)
-        futures = {client.submit(_run_chunk, scattered, chunk, pure=False): i for i, chunk in enumerate(chunks)}
+        futures = {client.submit(_run_chunk, scattered, chunk, engine, pure=False): i
+                   for i, chunk in enumerate(chunks)}
         for future in as_completed(futures):
             results[futures[future]] = future.result()
             bar.update(len(chunks[futures[future]]))
@@ -146,7 +185,7 @@ def roa_map(scenario: Scenario, theta_b_deg, theta_p_deg, omega_b=(0.0,), omega_
     """Balanced or not from every start of the grid (θb, θp in degrees, rates in rad/s).
 
     Returns a structured array: the four start values, then the fields of ``evaluate``.
-    ``run``: client, scheduler, workers, progress (see ``run_points``).
+    ``run``: client, scheduler, workers, progress, engine (see ``run_points``).
     """
     grid = [(tb, tp, wb, wp) for tb in theta_b_deg for tp in theta_p_deg for wb in omega_b for wp in omega_p]
     points = [tuple(f"{key}={float(v)!r}" for (_, key), v in zip(ROA_AXES, start, strict=True)) for start in grid]
@@ -159,6 +198,8 @@ def scenario_value(scenario: Scenario, name: str) -> float:
     if "." not in name:
         raise ValueError(f"expected instance.name, got {name!r}")
     instance, key = name.split(".", 1)
+    if instance == "disturbance":
+        return float(getattr(scenario.disturbance, disturbance_field(key)))
     if instance not in scenario.instances:
         raise ValueError(f"unknown instance {instance!r} in {name!r}; this system has {', '.join(scenario.instances)}")
     base, in_deg = si_name(instance, key)
@@ -219,7 +260,8 @@ def parse_spread(text: str) -> tuple[str, float]:
 
 def _table(names: list[str], inputs: list[tuple[float, ...]], results: list[dict[str, float]]) -> np.ndarray:
     fields = list(results[0]) if results else []
-    dtype = [(n.replace(".", "_"), "f8") for n in names] + [(f, "i4" if f == "balanced" else "f8") for f in fields]
+    dtype = [(n.replace(".", "_"), "f8") for n in names] + [(f, "i4" if f in ("balanced", "error") else "f8")
+                                                            for f in fields]
     out = np.zeros(len(inputs), dtype=dtype)
     for i, (values, result) in enumerate(zip(inputs, results, strict=True)):
         out[i] = tuple(values) + tuple(result[f] for f in fields)
@@ -237,7 +279,10 @@ def write_table(path, table: np.ndarray, drop: Callable[[str], bool] = lambda na
 
 def summary_line(table: np.ndarray) -> str:
     n = len(table)
-    return f"{int(np.sum(table['balanced']))} of {n} runs balanced ({100 * success_fraction(table):.1f} %)"
+    line = f"{int(np.sum(table['balanced']))} of {n} runs balanced ({100 * success_fraction(table):.1f} %)"
+    errors = int(np.sum(table["error"])) if "error" in (table.dtype.names or ()) else 0
+    return line + (f"; {errors} stopped by the model (error 1: non-finite torque or state, or too many limit "
+                   f"events)" if errors else "")
 
 
 
@@ -254,9 +299,19 @@ def plot_roa(table: np.ndarray, path, title: str = "", box_deg: tuple[float, flo
     t = table[first]
     ok = t["balanced"] == 1
     fig, ax = plt.subplots(figsize=(6, 4.8), constrained_layout=True)
-    sc = ax.scatter(t["theta_b_deg"][ok], t["theta_p_deg"][ok], c=t["time_to_balance"][ok], s=18, cmap="viridis",
-                    label="balanced")
-    ax.scatter(t["theta_b_deg"][~ok], t["theta_p_deg"][~ok], marker="x", s=14, color="0.5", label="failed")
+    tb, tp = np.unique(t["theta_b_deg"]), np.unique(t["theta_p_deg"])
+    if len(t) > 400 and len(tb) * len(tp) == len(t) and len(tb) > 1 and len(tp) > 1:
+        # a full grid: cells, failed ones grey
+        order = np.lexsort((t["theta_p_deg"], t["theta_b_deg"]))
+        ttb = np.where(ok, t["time_to_balance"], np.nan)[order].reshape(len(tb), len(tp)).T
+        ax.pcolormesh(tb, tp, np.where(np.isnan(ttb), 1.0, np.nan), cmap="Greys", vmin=0.0, vmax=4.0,
+                      shading="nearest")
+        sc = ax.pcolormesh(tb, tp, ttb, cmap="viridis", shading="nearest")
+        ax.scatter([], [], marker="s", color="0.75", label="failed")
+    else:
+        sc = ax.scatter(t["theta_b_deg"][ok], t["theta_p_deg"][ok], c=t["time_to_balance"][ok], s=18,
+                        cmap="viridis", label="balanced")
+        ax.scatter(t["theta_b_deg"][~ok], t["theta_p_deg"][~ok], marker="x", s=14, color="0.5", label="failed")
     if ok.any():
         fig.colorbar(sc, ax=ax, label="time to balance [s]")
     bx, bp = box_deg

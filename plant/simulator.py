@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from .dynamics import Acrobot
 from .limits import LIMIT_LAWS, LIMIT_MODELS
 from .params import PlantParams
@@ -125,11 +123,7 @@ class BicyclePlant:
             raise ValueError(f"input tau must be finite, got {tau!r}")
         if not math.isfinite(tau_d):
             raise ValueError(f"input tau_d must be finite, got {tau_d!r}")
-        n = max(1, math.ceil(h / self.max_substep - 1e-9))
-        if n > MAX_SUBSTEPS_PER_STEP:
-            raise ValueError(f"a step of {h!r} s would need {n} RK4 sub-steps of at most max_substep = "
-                             f"{self.max_substep!r} s; at most {MAX_SUBSTEPS_PER_STEP} are allowed per step")
-        dt = h / n
+        n, dt = self.substeps(h)
         tau, tau_d = float(tau), float(tau_d)
         for _ in range(n):
             if self._limited:
@@ -138,6 +132,14 @@ class BicyclePlant:
                 self._x = self._rk4(self._x, dt, tau, tau_d, None)
         self._update_hysteresis()
         return self._x
+
+    def substeps(self, h: float) -> tuple[int, float]:
+        """(n, h/n): the equal RK4 sub-steps of a step h, n = ceil(h/max_substep); ValueError above the bound."""
+        n = max(1, math.ceil(h / self.max_substep - 1e-9))
+        if n > MAX_SUBSTEPS_PER_STEP:
+            raise ValueError(f"a step of {h!r} s would need {n} RK4 sub-steps of at most max_substep = "
+                             f"{self.max_substep!r} s; at most {MAX_SUBSTEPS_PER_STEP} are allowed per step")
+        return n, h / n
 
     def _deriv(self, x, tau, tau_d):
         at_b, at_p = self._at
@@ -233,6 +235,19 @@ class BicyclePlant:
                 self._hyst[j] = 0
 
 
+def _derivative_roots(a: float, b: float, c: float) -> tuple[float, ...]:
+    """Real roots of the cubic's derivative 3a·t² + 2b·t + c (the stable quadratic formula)."""
+    if a != 0.0:
+        disc = b * b - 3.0 * a * c
+        if disc < 0.0:
+            return ()
+        q = -(b + math.copysign(math.sqrt(disc), b))
+        return (q / (3.0 * a), c / q) if q != 0.0 else (0.0,)
+    if b != 0.0:
+        return (-c / (2.0 * b),)
+    return ()
+
+
 def _hermite_crossing(p0: float, d0: float, p1: float, d1: float, level: float, side: int) -> float | None:
     """Smallest t in [0, 1] at which the cubic Hermite p(t) (p(0)=p0, p'(0)=d0, p(1)=p1, p'(1)=d1)
     reaches ``level`` from inside (side·(p − level) < 0 before), or None if it stays inside.
@@ -249,11 +264,7 @@ def _hermite_crossing(p0: float, d0: float, p1: float, d1: float, level: float, 
     def g(t: float) -> float:
         return side * (((a * t + b) * t + c) * t + d)
 
-    points = [0.0]
-    if a != 0.0 or b != 0.0:
-        for r in np.roots([3.0 * a, 2.0 * b, c]):
-            if abs(r.imag) < 1e-12 and 0.0 < r.real < 1.0:
-                points.append(float(r.real))
+    points = [0.0] + [t for t in _derivative_roots(a, b, c) if 0.0 < t < 1.0]
     points = sorted(points) + [1.0]
     values = [g(t) for t in points]
     if values[0] > 0.0:

@@ -74,6 +74,30 @@ def test_roa_map_on_a_local_cluster_equals_the_direct_runs(client):
     assert set(table["balanced"]) == {0, 1}, "the grid spans the region's edge"
 
 
+def test_both_engines_give_the_same_table_with_the_motor_in_the_loop(client):
+    scenario = load_scenario("default").with_set(["disturbance.magnitude=0"])
+    scenario.stop_time = 1.0
+    batch = sweeps.roa_map(scenario, [0.2, 0.9], [0.0, 1.0], client=client)
+    scalar = sweeps.roa_map(scenario, [0.2, 0.9], [0.0, 1.0], client=client, engine="scalar")
+    for name in batch.dtype.names:
+        np.testing.assert_array_equal(batch[name], scalar[name], err_msg=name)
+    assert np.all(batch["peak_i_a"] > 0.0) and np.all(batch["error"] == 0)
+    with pytest.raises(ValueError, match="engine must be one of batch, scalar"):
+        sweeps.roa_map(scenario, [0.2], [0.0], client=client, engine="numpy")
+
+
+def test_the_push_is_a_set_name():
+    s = _scenario().with_set(["disturbance.magnitude=2.5", "disturbance.start=0.5", "disturbance.duration=0.1"])
+    assert (s.disturbance.magnitude, s.disturbance.start, s.disturbance.duration) == (2.5, 0.5, 0.1)
+    assert sweeps.scenario_value(s, "disturbance.duration") == 0.1
+    with pytest.raises(ValueError, match="unknown disturbance parameter 'length'"):
+        s.with_set(["disturbance.length=0.1"])
+    with pytest.raises(ValueError, match="start and duration must be >= 0"):
+        s.with_set(["disturbance.duration=-0.1"])
+    with pytest.raises(ValueError, match="takes a number"):
+        s.with_set(["disturbance.magnitude=true"])
+
+
 def test_monte_carlo_is_seeded_and_spreads_within_its_bounds(client):
     scenario = _scenario(0.5)
     a = sweeps.sweep(scenario, {"controller.kp": [600.0, 700.0]}, monte_carlo=3, spread={"plant.m_b": 10.0}, seed=4,
@@ -102,7 +126,7 @@ def test_commands_write_their_tables_and_plots(tmp_path, capsys):
     assert main(["roa", "fig4_04_1khz", "--theta-b-deg=-0.9:0.3:2", "--theta-p-deg", "1.2", "--stop-time", "3",
                  "--workers", "2", "--out", str(tmp_path)]) == 0
     header = (tmp_path / "roa.csv").read_text().splitlines()[0]
-    assert header == "theta_b_deg,theta_p_deg,omega_b,omega_p,balanced,time_to_balance,peak_tau"
+    assert header == "theta_b_deg,theta_p_deg,omega_b,omega_p,balanced,time_to_balance,peak_tau,error"
     assert (tmp_path / "roa.png").stat().st_size > 5000
     assert "1 of 2 runs balanced (50.0 %)" in capsys.readouterr().out
     assert main(["sweep", "fig4_04_1khz", "--vary", "controller.kp=500:700:2", "--stop-time", "0.5", "--workers", "2",

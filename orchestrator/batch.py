@@ -1,0 +1,262 @@
+"""The batch engine: many direct simulations in one compiled loop, evaluated as they run.
+
+Each trajectory is ``orchestrator.direct``'s loop (controller → drive → plant on the base step,
+each block at its own step, the disturbance pulse on the bicycle joint) over the numba-compiled
+blocks of plant.batch, controller.batch and motor.batch, which repeat the scalar classes'
+arithmetic operation for operation: a trajectory comes out as ``simulate_direct``'s, to the
+last bit (tests/test_batch.py). Set-up (parameters, LQR designs, rates, the start) is the
+scalar path's own: ``direct.build`` makes the blocks, and their numbers are packed.
+
+The engine evaluates each run as ``sweeps.evaluate`` does, without keeping its trace;
+traces are kept on request (``traces=True``). It runs on one core: Dask spreads the batches
+(orchestrator.sweeps). Numba compiles it on first use (``python -m orchestrator.batch``
+does it ahead) and caches the result next to the sources; the cache is dropped whenever one
+of the modules compiled into it changes (numba itself watches only this file).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import sys
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+
+import controller.params
+import controller.supervisor
+import motor.drive
+import plant.limits
+import plant.simulator
+from controller import batch as cb
+from motor import batch as mb
+from plant import batch as pb
+from plant.limits import LIMIT_MODELS
+
+from .direct import RECORD_DTYPE, Setup, build
+from .sweeps import BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW
+
+#: the modules whose functions and constants the compiled engine holds
+COMPILED_MODULES = (pb, cb, mb, plant.limits, plant.simulator, controller.params, controller.supervisor, motor.drive,
+                    sys.modules[__name__])
+#: sweeps' criterion of a balanced run (an argument of the engine, not compiled in)
+CRITERION = np.array([BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW])
+
+RESULT_FIELDS = ("balanced", "time_to_balance", "peak_tau", "peak_i_a", "final_theta_b_deg", "final_theta_p_deg")
+#: per trajectory, integers: limit model, steps, block ratios, RK4 sub-steps, drive on/off, start on a limit
+(LM, N_STEPS, N_PLANT, N_MOTOR, N_CTRL, N_OUT, N_SUB, HAS_DRIVE, AT_B, AT_P) = range(10)
+#: per trajectory, reals: base step, RK4 sub-step, controller step, pulse, start state
+(H, DT_SUB, H_CTRL, D_MAG, D_START, D_DUR, X0) = range(7)
+_PULSE_TOL = 1e-9
+RAD_TO_DEG = 180.0 / math.pi
+
+
+class Batch:
+    """The packed numbers of N setups (one row each)."""
+
+    def __init__(self, setups: list[Setup]):
+        n = len(setups)
+        self.n = n
+        self.ints = np.zeros((n, 10), dtype=np.int64)
+        self.reals = np.zeros((n, X0 + 4))
+        self.plant = np.zeros((n, pb.N_CONSTANTS))
+        self.controller = np.zeros((n, cb.N_CONSTANTS))
+        self.drive = np.zeros((n, mb.N_CONSTANTS))
+        self.drive_state = np.zeros((n, 7))
+        for i, setup in enumerate(setups):
+            self._pack(i, setup)
+        self.rows = int(np.max(self.ints[:, N_STEPS] // self.ints[:, N_OUT] + 1)) if n else 0
+
+    def _pack(self, i: int, setup: Setup) -> None:
+        b = build(setup)
+        h_plant, h_ctrl = b.n_plant * b.h, b.n_ctrl * b.h
+        n_sub, dt = b.plant.substeps(h_plant)
+        self.ints[i] = (LIMIT_MODELS[b.plant.limit_model], b.n_steps, b.n_plant, b.n_motor, b.n_ctrl, b.n_out,
+                        n_sub, b.drive is not None, b.plant.at_limit_b, b.plant.at_limit_p)
+        d = setup.disturbance
+        self.reals[i] = (b.h, dt, h_ctrl, d.magnitude, d.start, d.duration, *b.plant.x)
+        self.plant[i] = pb.plant_constants(b.plant)
+        self.controller[i] = cb.constants(b.controller)
+        if b.drive is not None:
+            self.drive[i] = mb.constants(b.drive, b.n_motor * b.h)
+            self.drive_state[i] = mb.initial_state(b.drive)
+
+
+@pb.inline
+def _wrap_deg(angle_deg):
+    w = np.remainder(angle_deg + 180.0, 360.0) - 180.0
+    return 180.0 if w == -180.0 else w
+
+
+@pb.inline
+def _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a):
+    trace[r, 0], trace[r, 1], trace[r, 2], trace[r, 3], trace[r, 4] = t, x[0] * RAD_TO_DEG, x[1] * RAD_TO_DEG, x[2], x[3]
+    trace[r, 5], trace[r, 6], trace[r, 7], trace[r, 8] = tau, tau_ref, tau_d, mode
+    trace[r, 9], trace[r, 10], trace[r, 11], trace[r, 12] = at_b, at_p, i_a, v_a
+
+
+@pb.jit
+def _run_one(I, X, P, C, D, ds, criterion, result, trace, keep):
+    """One trajectory (direct.run_blocks); writes its evaluation into ``result``; returns (status, rows)."""
+    lm, n_steps, n_plant, n_motor, n_ctrl, n_out, n_sub = I[LM], I[N_STEPS], I[N_PLANT], I[N_MOTOR], I[N_CTRL], \
+        I[N_OUT], I[N_SUB]
+    has_drive = I[HAS_DRIVE] != 0
+    at_b, at_p = I[AT_B], I[AT_P]
+    h, dt, h_ctrl = X[H], X[DT_SUB], X[H_CTRL]
+    x = (X[X0], X[X0 + 1], X[X0 + 2], X[X0 + 3])
+    drive = (int(ds[0]), ds[1], ds[2], ds[3], ds[4], ds[5], ds[6])
+    tau = tau_ref = 0.0
+    i_a = v_a = 0.0
+    mode, engaged, n_next = 0, False, 0
+    peak_tau = peak_i = 0.0
+    last_out, r, status = -1, 0, pb.OK
+    t_last = 0.0
+    final_b = final_p = math.nan
+    angle_tol, rate_tol, window = criterion[0], criterion[1], criterion[2]
+    x_sampled, steady_control = x, False
+    pulse_end = X[D_START] + X[D_DUR] - _PULSE_TOL if X[D_DUR] > 0.0 and X[D_MAG] != 0.0 else -math.inf
+    for k in range(n_steps + 1):
+        t = k * h
+        if k < n_steps:
+            if k % n_ctrl == 0:
+                engaged_before = engaged
+                tau_ref, mode, engaged, n_next, samples = cb.do_step(C, t, h_ctrl, x, tau_ref, mode, engaged,
+                                                                     n_next)
+                if math.isnan(tau_ref):
+                    status = pb.NONFINITE
+                    break
+                if samples:
+                    x_sampled, steady_control = x, engaged == engaged_before
+            if not has_drive:
+                tau = tau_ref
+            elif k % n_motor == 0:
+                drive = mb.step(D, drive, tau_ref, x[3])
+                tau, i_a, v_a = mb.torque(D, drive), drive[2], drive[1]
+        tau_d = X[D_MAG] if X[D_DUR] > 0.0 and X[D_START] - _PULSE_TOL <= t < X[D_START] + X[D_DUR] - _PULSE_TOL \
+            else 0.0
+        if k % n_out == 0:
+            if keep:
+                _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a)
+            final_b, final_p = _wrap_deg(x[0] * RAD_TO_DEG), _wrap_deg(x[1] * RAD_TO_DEG)
+            inside = (abs(final_b) <= angle_tol and abs(final_p) <= angle_tol and abs(x[2]) <= rate_tol
+                      and abs(x[3]) <= rate_tol)
+            if not inside:
+                last_out = r
+            peak_tau = math.nan if math.isnan(tau) or math.isnan(peak_tau) else max(peak_tau, abs(tau))
+            peak_i = math.nan if math.isnan(i_a) or math.isnan(peak_i) else max(peak_i, abs(i_a))
+            t_last = t
+            r += 1
+        if k < n_steps and k % n_plant == 0:
+            x_before, at_before = x, (at_b, at_p)
+            status, x, at_b, at_p = pb.step(P, lm, x, at_b, at_p, n_sub, dt, tau, tau_d)
+            if status != pb.OK:
+                break
+            if (not has_drive and steady_control and t >= pulse_end and x == x_before and x == x_sampled
+                    and (at_b, at_p) == at_before):
+                # a fixed point: the links rest (on their limits) under a torque that the same state gives
+                # again, so every later step repeats this one exactly; the remaining rows equal this row
+                rows_end = n_steps // n_out + 1
+                if r < rows_end:
+                    final_b, final_p = _wrap_deg(x[0] * RAD_TO_DEG), _wrap_deg(x[1] * RAD_TO_DEG)
+                    inside = (abs(final_b) <= angle_tol and abs(final_p) <= angle_tol and abs(x[2]) <= rate_tol
+                              and abs(x[3]) <= rate_tol)
+                    if not inside:
+                        last_out = rows_end - 1
+                    peak_tau = math.nan if math.isnan(tau) or math.isnan(peak_tau) else max(peak_tau, abs(tau))
+                    if keep:
+                        for j in range(r, rows_end):
+                            _record(trace, j, (j * n_out) * h, x, tau, tau_ref, 0.0, mode, at_b, at_p, i_a, v_a)
+                    t_last = ((rows_end - 1) * n_out) * h
+                    r = rows_end
+                break
+    if status != pb.OK:
+        result[0] = 0
+        for j in range(1, 6):
+            result[j] = math.nan
+        return status, r
+    if last_out == r - 1:
+        ttb = math.nan
+    elif last_out < 0:
+        ttb = 0.0
+    else:
+        ttb = ((last_out + 1) * n_out) * h
+    result[0] = 1.0 if not math.isnan(ttb) and ttb <= t_last - window + 1e-9 else 0.0
+    result[1], result[2], result[3], result[4], result[5] = ttb, peak_tau, peak_i, final_b, final_p
+    return status, r
+
+
+@numba.njit(cache=True, error_model="numpy", nogil=True)
+def _run_all(ints, reals, plant, controller, drive, drive_state, criterion, results, status, rows, traces, keep):
+    for i in range(ints.shape[0]):
+        status[i], rows[i] = _run_one(ints[i], reals[i], plant[i], controller[i], drive[i], drive_state[i],
+                                      criterion, results[i], traces[i if keep else 0], keep)
+
+
+def _drop_stale_cache() -> None:
+    """Empty numba's cache of the engine unless it was compiled from the sources as they are now."""
+    digest = hashlib.sha256(b"".join(Path(m.__file__).read_bytes() for m in COMPILED_MODULES)).hexdigest()
+    cache = _run_all._cache
+    if cache.cache_path is None:
+        return
+    stamp = Path(cache.cache_path) / "batch.sources.sha256"
+    try:
+        if stamp.read_text() == digest:
+            return
+    except OSError:
+        pass
+    cache.flush()
+    try:
+        stamp.write_text(digest)
+    except OSError:
+        pass
+
+
+_drop_stale_cache()
+
+
+def simulate_batch(setups: list[Setup], traces: bool = False):
+    """Run the setups; returns (results, traces).
+
+    results: a structured array, one row per setup, of ``RESULT_FIELDS`` (``sweeps.evaluate``'s
+    numbers) and ``status`` (0 ran to the end; 1 more limit events in a sub-step than the plant
+    allows, 2 a non-finite torque or state: the errors the scalar path raises; its numbers are
+    then NaN and balanced 0). traces: with ``traces``, a list of RECORD_DTYPE arrays (the rows
+    ``simulate_direct`` returns; up to the error for a run that stopped), else None.
+    """
+    batch = Batch(setups)
+    n = batch.n
+    results = np.zeros((n, len(RESULT_FIELDS)))
+    status = np.zeros(n, dtype=np.int64)
+    rows = np.zeros(n, dtype=np.int64)
+    kept = np.zeros((n if traces else 1, batch.rows if traces else 1, len(RECORD_DTYPE.names)))
+    _run_all(batch.ints, batch.reals, batch.plant, batch.controller, batch.drive, batch.drive_state, CRITERION,
+             results, status, rows, kept, traces)
+    table = np.zeros(n, dtype=[(f, "i4" if f == "balanced" else "f8") for f in RESULT_FIELDS] + [("status", "i4")])
+    for j, f in enumerate(RESULT_FIELDS):
+        table[f] = results[:, j]
+    table["status"] = status
+    if not traces:
+        return table, None
+    out = []
+    for i in range(n):
+        rec = np.zeros(rows[i], dtype=RECORD_DTYPE)
+        for j, name in enumerate(RECORD_DTYPE.names):
+            rec[name] = kept[i, :rows[i], j]
+        out.append(rec)
+    return table, out
+
+
+def main() -> int:
+    """Compile the engine (or load it from the cache) and say how long it took."""
+    from .scenario import load_scenario
+
+    t0 = time.perf_counter()
+    simulate_batch([load_scenario("fig4_04_1khz").to_setup()])
+    print(f"batch engine ready in {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,359 @@
+"""The limited Acrobot as numba-compiled functions, for the batch engine (orchestrator.batch).
+
+The same equations and the same sequence of floating-point operations as ``Acrobot`` and
+``BicyclePlant`` (plant.dynamics, plant.limits, plant.simulator), so that a trajectory comes
+out as the scalar path's to the last bit: RK4 sub-steps, the limit models' acceleration,
+release and impact laws, and crossings located on the sub-step's cubic Hermite interpolant.
+The scalar classes stay the reference; tests/test_batch.py holds the two together.
+
+A plant is a float vector of constants (``constants``); a state is (x, at_b, at_p), x the
+tuple (θb, θp, ωb, ωp) [rad, rad/s] and at_b, at_p ∈ {−1, 0, +1} the links resting on their
+lower/no/upper limit. Errors are status codes, not exceptions (``OK``, ``EVENTS``, ``NONFINITE``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from .dynamics import Acrobot
+from .limits import LIMIT_MODELS, V_REST
+from .simulator import _MAX_EVENTS_PER_SUBSTEP, BicyclePlant
+
+NONE, THESIS, CONTACT = LIMIT_MODELS["none"], LIMIT_MODELS["thesis"], LIMIT_MODELS["contact"]
+#: status codes of a trajectory
+OK, EVENTS, NONFINITE = 0, 1, 2
+#: indices into the constants vector
+M11_0, M12_0, M22, H, GB, GP, LIM_B, LIM_P = range(8)
+N_CONSTANTS = 8
+
+jit = numba.njit(error_model="numpy", nogil=True)
+#: small functions, compiled into their callers
+inline = numba.njit(error_model="numpy", nogil=True, inline="always")
+
+
+def constants(model: Acrobot, theta_b_lim: float, theta_p_lim: float) -> np.ndarray:
+    """The constants vector of a model and its limits (the values ``Acrobot`` computes once)."""
+    return np.array([model._m11_0, model._m12_0, model._m22, model._h, model._gb, model._gp,
+                     theta_b_lim, theta_p_lim])
+
+
+def plant_constants(plant: BicyclePlant) -> np.ndarray:
+    return constants(plant.model, plant.params.theta_b_lim, plant.params.theta_p_lim)
+
+
+# ----- Acrobot, plant.dynamics -------------------------------------------------------------
+@inline
+def mass_terms(P, theta_p):
+    c = math.cos(theta_p)
+    return P[M11_0] + 2.0 * P[H] * c, P[M12_0] + P[H] * c, P[M22]
+
+
+@inline
+def bias_forces(P, x):
+    hs = P[H] * math.sin(x[1])
+    s_bp = math.sin(x[0] + x[1])
+    n1 = -hs * (2.0 * x[2] * x[3] + x[3] * x[3]) - P[GB] * math.sin(x[0]) - P[GP] * s_bp
+    n2 = hs * x[2] * x[2] - P[GP] * s_bp
+    return n1, n2
+
+
+@inline
+def accelerations(P, x, tau, tau_d):
+    m11, m12, m22 = mass_terms(P, x[1])
+    n1, n2 = bias_forces(P, x)
+    f1 = tau_d - n1
+    f2 = tau - n2
+    det = m11 * m22 - m12 * m12
+    return (m22 * f1 - m12 * f2) / det, (m11 * f2 - m12 * f1) / det
+
+
+@inline
+def energy(P, x):
+    m11, m12, m22 = mass_terms(P, x[1])
+    wb, wp = x[2], x[3]
+    kinetic = 0.5 * m11 * wb * wb + m12 * wb * wp + 0.5 * m22 * wp * wp
+    return kinetic + (P[GB] * math.cos(x[0]) + P[GP] * math.cos(x[0] + x[1]))
+
+
+@inline
+def upright_energy(P):
+    return P[GB] + P[GP]
+
+
+# ----- limit laws, plant.limits ------------------------------------------------------------
+@inline
+def limit_accelerations(P, lm, x, tau, tau_d, at_b, at_p):
+    if lm == THESIS:
+        if at_p * tau > 0.0:
+            tau = 0.0
+        ab, ap = accelerations(P, x, tau, tau_d)
+        return (0.0 if at_b else ab), (0.0 if at_p else ap)
+    if at_b and at_p:
+        return 0.0, 0.0
+    m11, _, m22 = mass_terms(P, x[1])
+    n1, n2 = bias_forces(P, x)
+    if at_b:
+        return 0.0, (tau - n2) / m22
+    if at_p:
+        return (tau_d - n1) / m11, 0.0
+    return accelerations(P, x, tau, tau_d)
+
+
+@jit
+def release(P, lm, x, tau, tau_d, at_b, at_p):
+    if lm == THESIS:
+        ab, ap = accelerations(P, x, tau, tau_d)
+        if at_b and ab * at_b < 0.0:
+            at_b = 0
+        if at_p and ap * at_p < 0.0:
+            at_p = 0
+        return at_b, at_p
+    if not at_b and not at_p:
+        return 0, 0
+    m11, m12, m22 = mass_terms(P, x[1])
+    n1, n2 = bias_forces(P, x)
+    f1, f2 = tau_d - n1, tau - n2
+    for k in range(4):
+        cb = at_b if k < 2 else 0
+        cp = at_p if k % 2 == 0 else 0
+        ab, ap = limit_accelerations(P, lm, x, tau, tau_d, cb, cp)
+        lam_b = m11 * ab + m12 * ap - f1
+        lam_p = m12 * ab + m22 * ap - f2
+        ok = True
+        if cb and lam_b * cb > 0.0:
+            ok = False
+        if cp and lam_p * cp > 0.0:
+            ok = False
+        if at_b and not cb and ab * at_b > 0.0:
+            ok = False
+        if at_p and not cp and ap * at_p > 0.0:
+            ok = False
+        if ok:
+            return cb, cp
+    return 0, 0
+
+
+@inline
+def _project(m11, m12, m22, wb, wp, lock_b, lock_p):
+    if lock_b and lock_p:
+        return 0.0, 0.0
+    if lock_b:
+        return 0.0, wp + (m12 / m22) * wb
+    if lock_p:
+        return wb + (m12 / m11) * wp, 0.0
+    return wb, wp
+
+
+@jit
+def impact(P, lm, x, hit_b, hit_p, at_b, at_p):
+    if lm == THESIS:
+        return (0.0 if (hit_b or at_b) else x[2]), (0.0 if (hit_p or at_p) else x[3])
+    m11, m12, m22 = mass_terms(P, x[1])
+    wb, wp = x[2], x[3]
+    rest_b = 0 if hit_b else at_b
+    rest_p = 0 if hit_p else at_p
+    for k in range(4):
+        use_b = rest_b != 0 if k < 2 else False
+        use_p = rest_p != 0 if k % 2 == 0 else False
+        lock_b, lock_p = hit_b != 0 or use_b, hit_p != 0 or use_p
+        wb_new, wp_new = _project(m11, m12, m22, wb, wp, lock_b, lock_p)
+        imp_b = m11 * (wb_new - wb) + m12 * (wp_new - wp)
+        imp_p = m12 * (wb_new - wb) + m22 * (wp_new - wp)
+        ok = True
+        if rest_b and use_b and imp_b * rest_b > 0.0:
+            ok = False
+        if rest_b and not use_b and (wb_new * rest_b > 0.0 or abs(wb_new) < V_REST):
+            ok = False
+        if rest_p and use_p and imp_p * rest_p > 0.0:
+            ok = False
+        if rest_p and not use_p and (wp_new * rest_p > 0.0 or abs(wp_new) < V_REST):
+            ok = False
+        if ok:
+            return wb_new, wp_new
+    return _project(m11, m12, m22, wb, wp, True, True)
+
+
+# ----- BicyclePlant, plant.simulator -------------------------------------------------------
+@inline
+def derivative(P, lm, x, tau, tau_d, at_b, at_p):
+    if lm != NONE and (at_b or at_p):
+        ab, ap = limit_accelerations(P, lm, x, tau, tau_d, at_b, at_p)
+        return (0.0 if at_b else x[2]), (0.0 if at_p else x[3]), ab, ap
+    ab, ap = accelerations(P, x, tau, tau_d)
+    return x[2], x[3], ab, ap
+
+
+@jit
+def rk4(P, lm, x, h, tau, tau_d, at_b, at_p, k1):
+    hh = 0.5 * h
+    x0, x1, x2, x3 = x
+    k2 = derivative(P, lm, (x0 + hh * k1[0], x1 + hh * k1[1], x2 + hh * k1[2], x3 + hh * k1[3]), tau, tau_d,
+                    at_b, at_p)
+    k3 = derivative(P, lm, (x0 + hh * k2[0], x1 + hh * k2[1], x2 + hh * k2[2], x3 + hh * k2[3]), tau, tau_d,
+                    at_b, at_p)
+    k4 = derivative(P, lm, (x0 + h * k3[0], x1 + h * k3[1], x2 + h * k3[2], x3 + h * k3[3]), tau, tau_d,
+                    at_b, at_p)
+    h6 = h / 6.0
+    return (x0 + h6 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+            x1 + h6 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+            x2 + h6 * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2]),
+            x3 + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]))
+
+
+@inline
+def _g(a, b, c, d, side, t):
+    return side * (((a * t + b) * t + c) * t + d)
+
+
+@jit
+def hermite_crossing(p0, d0, p1, d1, level, side):
+    """plant.simulator._hermite_crossing; NaN for None."""
+    a = 2.0 * p0 + d0 - 2.0 * p1 + d1
+    b = -3.0 * p0 - 2.0 * d0 + 3.0 * p1 - d1
+    c = d0
+    d = p0 - level
+    # critical points in (0, 1), plant.simulator._derivative_roots
+    r1 = r2 = math.nan
+    if a != 0.0:
+        disc = b * b - 3.0 * a * c
+        if disc >= 0.0:
+            q = -(b + math.copysign(math.sqrt(disc), b))
+            if q != 0.0:
+                r1, r2 = q / (3.0 * a), c / q
+            else:
+                r1 = 0.0
+    elif b != 0.0:
+        r1 = -c / (2.0 * b)
+    if not 0.0 < r1 < 1.0:
+        r1 = math.nan
+    if not 0.0 < r2 < 1.0:
+        r2 = math.nan
+    if math.isnan(r1):
+        r1, r2 = r2, math.nan
+    if not math.isnan(r2) and r2 < r1:
+        r1, r2 = r2, r1
+    if math.isnan(r1):
+        points = (0.0, 1.0, 1.0, 1.0)
+        n = 2
+    elif math.isnan(r2):
+        points = (0.0, r1, 1.0, 1.0)
+        n = 3
+    else:
+        points = (0.0, r1, r2, 1.0)
+        n = 4
+    values = (_g(a, b, c, d, side, points[0]), _g(a, b, c, d, side, points[1]), _g(a, b, c, d, side, points[2]),
+              _g(a, b, c, d, side, points[3]))
+    if values[0] > 0.0:
+        return 0.0
+    inside = -1
+    for k in range(n):
+        if values[k] < 0.0:
+            inside = k
+            break
+    if inside < 0:
+        for k in range(n):
+            if values[k] > 0.0:
+                return 0.0
+        return math.nan
+    for k in range(inside):
+        if values[k] > 0.0:
+            return 0.0
+    out = -1
+    for k in range(inside + 1, n):
+        if values[k] >= 0.0:
+            out = k
+            break
+    if out < 0:
+        return math.nan
+    lo, hi = points[out - 1], points[out]
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if _g(a, b, c, d, side, mid) >= 0.0:
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+@jit
+def first_crossing(P, lm, x0, f0, x1, T, tau, tau_d, at_b, at_p):
+    """(status, s, link, side) of the earliest crossing in [0, T]; link −1 for none."""
+    best_s, best_j, best_side = math.inf, -1, 0
+    have_f1 = False
+    f1 = f0
+    for j in range(2):
+        if (at_b if j == 0 else at_p) != 0:
+            continue
+        lim = P[LIM_B + j]
+        p0, p1 = x0[j], x1[j]
+        margin = (abs(x0[j + 2]) + abs(x1[j + 2])) * T
+        if abs(p1) < lim - margin and abs(p0) < lim - margin:
+            continue
+        if not math.isfinite(x1[0] + x1[1] + x1[2] + x1[3]):
+            return NONFINITE, 0.0, -1, 0
+        if not have_f1:
+            f1 = derivative(P, lm, x1, tau, tau_d, at_b, at_p)
+            have_f1 = True
+        for side in (1, -1):
+            t = hermite_crossing(p0, f0[j] * T, p1, f1[j] * T, side * lim, side)
+            if not math.isnan(t) and (best_j < 0 or t * T < best_s):
+                best_s, best_j, best_side = t * T, j, side
+    return OK, best_s, best_j, best_side
+
+
+@jit
+def substep_limited(P, lm, x, at_b, at_p, dt, tau, tau_d):
+    """One sub-step of BicyclePlant._substep_limited. Returns (status, x, at_b, at_p)."""
+    remaining = dt
+    may_release = True
+    for _ in range(_MAX_EVENTS_PER_SUBSTEP):
+        held_b, held_p = at_b, at_p
+        if may_release and (held_b or held_p):
+            at_b, at_p = release(P, lm, x, tau, tau_d, held_b, held_p)
+        x0 = x
+        f0 = derivative(P, lm, x0, tau, tau_d, at_b, at_p)
+        x1 = rk4(P, lm, x0, remaining, tau, tau_d, at_b, at_p, f0)
+        status, s, j, side = first_crossing(P, lm, x0, f0, x1, remaining, tau, tau_d, at_b, at_p)
+        if status != OK:
+            return status, x, at_b, at_p
+        if j < 0:
+            return OK, x1, at_b, at_p
+        if s == 0.0 and (held_b if j == 0 else held_p) == side:
+            at_b, at_p = held_b, held_p
+            may_release = False
+            continue
+        xc = rk4(P, lm, x0, s, tau, tau_d, at_b, at_p, f0) if s > 0.0 else x0
+        if j == 0:
+            xc = (side * P[LIM_B], xc[1], xc[2], xc[3])
+            wb, wp = impact(P, lm, xc, side, 0, at_b, at_p)
+            x = (xc[0], xc[1], wb, wp)
+            at_b = side
+            if at_p and x[3] != 0.0:
+                at_p = 0
+        else:
+            xc = (xc[0], side * P[LIM_P], xc[2], xc[3])
+            wb, wp = impact(P, lm, xc, 0, side, at_b, at_p)
+            x = (xc[0], xc[1], wb, wp)
+            at_p = side
+            if at_b and x[2] != 0.0:
+                at_b = 0
+        remaining -= s
+        if remaining <= dt * 1e-12:
+            return OK, x, at_b, at_p
+    return EVENTS, x, at_b, at_p
+
+
+@jit
+def step(P, lm, x, at_b, at_p, n_sub, dt, tau, tau_d):
+    """BicyclePlant.step: n_sub RK4 sub-steps of dt with τ, τd held. Returns (status, x, at_b, at_p)."""
+    for _ in range(n_sub):
+        if lm != NONE:
+            status, x, at_b, at_p = substep_limited(P, lm, x, at_b, at_p, dt, tau, tau_d)
+            if status != OK:
+                return status, x, at_b, at_p
+        else:
+            x = rk4(P, lm, x, dt, tau, tau_d, 0, 0, derivative(P, lm, x, tau, tau_d, 0, 0))
+    return OK, x, at_b, at_p
