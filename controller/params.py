@@ -51,6 +51,9 @@ class ControllerParams:
     lqr_r: float = _p(1.0, "", "LQR input weight R", "Eq. 4.14b", (1e-9, 1e9))
     pfl_lqr_q: float = _p(1000.0, "", "PFL-LQR state weight Q = q·I on Eq. 3.32", "Eq. 4.39a", (1e-9, 1e9))
     pfl_lqr_r: float = _p(1.0, "", "PFL-LQR input weight R", "Eq. 4.39b", (1e-9, 1e9))
+    lqr_discrete: bool = _p(False, "", "design K and K_pfl for the sampled loop: LQR on the zero-order-hold "
+                            "discretisation of Eq. 3.28 / 3.32 at sample_period (discrete Riccati equation); false: "
+                            "the continuous design of the thesis", "Eq. 4.14, 4.39 on the ZOH model")
     K: tuple | None = _p(None, "N.m/rad, N.m.s/rad", "LQR gain on (θb, θp, ωb, ωp); None = designed", "Eq. 4.16",
                          (-1e9, 1e9))
     K_pfl: tuple | None = _p(None, "1/s2, 1/s", "PFL-LQR gain on (θb, θp, ωb, ωp); None = designed", "Eq. 4.40",
@@ -98,7 +101,7 @@ class ControllerParams:
         if self.pfl_inertia not in PFL_INERTIAS:
             raise ValueError(f"controller pfl_inertia must be one of {', '.join(PFL_INERTIAS)}, "
                              f"got {self.pfl_inertia!r}")
-        for name in ("balance", "limit_torque"):
+        for name in ("balance", "limit_torque", "lqr_discrete"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"controller parameter {name} must be true or false, got {getattr(self, name)!r}")
         for f in fields(self):

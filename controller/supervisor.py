@@ -23,9 +23,11 @@ MAX_SAMPLES_PER_STEP = 100_000
 
 
 @functools.lru_cache(maxsize=256)
-def _designed(model_params: PlantParams, design: str, q: float, r: float) -> tuple[float, float, float, float]:
-    """The LQR gain of ``design`` (upright or pfl) for a plant model, designed once per process."""
-    K = (upright_lqr if design == "upright" else pfl_lqr)(Acrobot(model_params), q, r)[0]
+def _designed(model_params: PlantParams, design: str, q: float, r: float,
+              sample_period: float | None) -> tuple[float, float, float, float]:
+    """The LQR gain of ``design`` (upright or pfl) for a plant model, continuous (``sample_period``
+    None) or for the sampled loop, designed once per process."""
+    K = (upright_lqr if design == "upright" else pfl_lqr)(Acrobot(model_params), q, r, sample_period)[0]
     return tuple(float(k) for k in K.ravel())
 
 
@@ -37,8 +39,9 @@ class Supervisor:
     (angles wrapped to (−π, π]); with ``balance`` off it never engages. Strategy ``lqr`` and
     ``pfl_lqr`` balance all the time.
 
-    The LQR gains are designed from the model (scipy's Riccati solver, designs cached per
-    process) unless the parameters give them.
+    The LQR gains are designed from the model (scipy's Riccati solvers, designs cached per
+    process), continuous or, with ``lqr_discrete``, for the loop sampled at ``sample_period``,
+    unless the parameters give them.
 
     Parameters
     ----------
@@ -52,8 +55,9 @@ class Supervisor:
         self.model = Acrobot(model_params if model_params is not None else PlantParams())
         c = self.params
         p = self.model.params
-        self.K = c.K if c.K is not None else _designed(p, "upright", c.lqr_q, c.lqr_r)
-        self.K_pfl = c.K_pfl if c.K_pfl is not None else _designed(p, "pfl", c.pfl_lqr_q, c.pfl_lqr_r)
+        period = c.sample_period if c.lqr_discrete else None
+        self.K = c.K if c.K is not None else _designed(p, "upright", c.lqr_q, c.lqr_r, period)
+        self.K_pfl = c.K_pfl if c.K_pfl is not None else _designed(p, "pfl", c.pfl_lqr_q, c.pfl_lqr_r, period)
         self.reset()
 
     def reset(self) -> None:

@@ -196,7 +196,8 @@ def supervisor_spec() -> FmuSpec:
         q, r, eqs = weights
         s.add(f"design_{prefix}", "Boolean", "parameter", "fixed", True, None,
               f"true: {prefix}_1..{prefix}_4 are designed at exitInitializationMode from this FMU's plant model "
-              f"with Q = {q}*I, R = {r} ({eqs}); false: the given {prefix}_1..{prefix}_4 are used")
+              f"with Q = {q}*I, R = {r} ({eqs}), for the sampled loop with lqr_discrete; false: the given "
+              f"{prefix}_1..{prefix}_4 are used")
         for i, (k, unit, x) in enumerate(zip(getattr(nominal, field_name), units, states), 1):
             s.add(f"{prefix}_{i}", "Real", "parameter", "fixed", k, unit,
                   f"{law} on {x}, used when design_{prefix} is false; start: the design for the default plant",
@@ -216,7 +217,7 @@ def supervisor_spec() -> FmuSpec:
                   f"J_tot of the PFL torque (PFL PD and PFL-LQR): {_options(PFL_INERTIAS)} (the listings' "
                   "m_b*r_b^2 + m_p*l*sin(theta_p)^2, docs/errata.md item 5)",
                   (min(PFL_INERTIAS.values()), max(PFL_INERTIAS.values())))
-        elif name in ("balance", "limit_torque"):
+        elif name in ("balance", "limit_torque", "lqr_discrete"):
             s.add(name, "Boolean", "parameter", "fixed", default, None, _param_text(description, source))
         else:
             s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit), _param_text(description, source),
@@ -229,7 +230,8 @@ def supervisor_spec() -> FmuSpec:
     s.initial_dependencies = {n: [] for n in s.names("output")}
     model_and_weights = [n for n in s.names("parameter") if n in PLANT_MODEL_FIELDS]
     for prefix, q, r in (("K", "lqr_q", "lqr_r"), ("K_pfl", "pfl_lqr_q", "pfl_lqr_r")):
-        deps = [f"design_{prefix}", *(f"{prefix}_{i}" for i in range(1, 5)), q, r, *model_and_weights]
+        deps = [f"design_{prefix}", *(f"{prefix}_{i}" for i in range(1, 5)), q, r, "lqr_discrete", "sample_period",
+                *model_and_weights]
         s.initial_dependencies.update({f"{prefix}_active_{i}": deps for i in range(1, 5)})
     s.notes.append("Any communication step works: the supervisor samples its inputs at every instant "
                    "n*sample_period in [t, t+h) (at most " f"{SUPERVISOR_MAX_SAMPLES} per doStep) and holds the last "

@@ -39,6 +39,27 @@ def test_lqr_scalar_integrator_closed_form():
     assert K[0, 0] == pytest.approx(2.0, rel=1e-12) and poles[0] == pytest.approx(-2.0, rel=1e-12)
 
 
+def test_sampled_lqr_scalar_integrator_closed_form():
+    """ẋ = u held over T: x[n+1] = x + T·u; the discrete Riccati equation gives T²P² = qr + qT²P,
+    K = TP/(r + T²P), and K → √(q/r) as T → 0."""
+    from controller import design_lqr
+    q, r, T = 4.0, 1.0, 0.1
+    P = (q * T**2 + math.sqrt(q**2 * T**4 + 4 * T**2 * q * r)) / (2 * T**2)
+    K, poles = design_lqr(np.array([[0.0]]), np.array([[1.0]]), q, r, sample_period=T)
+    assert K[0, 0] == pytest.approx(T * P / (r + T**2 * P), rel=1e-12)
+    assert poles[0] == pytest.approx(1.0 - T * K[0, 0], rel=1e-12)
+    K_fine, _ = design_lqr(np.array([[0.0]]), np.array([[1.0]]), q, r, sample_period=1e-6)
+    assert K_fine[0, 0] == pytest.approx(2.0, rel=1e-5)
+
+
+def test_the_supervisor_designs_for_its_sample_period_with_lqr_discrete():
+    c = ControllerParams(strategy="lqr", lqr_discrete=True)
+    sampled, continuous = Supervisor(c), Supervisor(c.with_(lqr_discrete=False))
+    assert sampled.K == tuple(upright_lqr(MODEL, 0.1, 1.0, 1e-3)[0].ravel())
+    assert sampled.K_pfl == tuple(pfl_lqr(MODEL, 1000.0, 1.0, 1e-3)[0].ravel())
+    assert sampled.K[0] == pytest.approx(continuous.K[0] * 0.98857, rel=1e-4), "1.1 % below the continuous gain"
+
+
 def test_wrap_angle_and_sat():
     assert wrap_angle(2 * math.pi + 0.01) == pytest.approx(0.01)
     assert wrap_angle(-2 * math.pi + 0.01) == pytest.approx(0.01)

@@ -47,6 +47,25 @@ def test_the_fmus_gains_are_python_controls_lqr(load):
         assert np.allclose(got, K.ravel(), rtol=1e-9, atol=0.0), (prefix, got, K)
 
 
+def test_the_fmus_sampled_loop_gains_are_python_controls_dlqr(load):
+    """lqr_discrete: the same weights on the zero-order-hold model at sample_period (c2d, dlqr)."""
+    import control
+
+    from plant import Acrobot, PlantParams, linearize_pfl, linearize_upright
+
+    f = load("Supervisor").init({"m_p": 8.0, "lqr_discrete": True, "sample_period": 2e-3})
+    model = Acrobot(PlantParams(m_p=8.0))
+    for prefix, linearize, q in (("K", linearize_upright, 0.1), ("K_pfl", linearize_pfl, 1000.0)):
+        A, B = linearize(model)
+        sampled = control.c2d(control.ss(A, B, np.eye(4), np.zeros((4, 1))), 2e-3, method="zoh")
+        K, _, poles = control.dlqr(sampled.A, sampled.B, q * np.eye(4), np.eye(1))
+        got = np.array(f.get(*(f"{prefix}_active_{i}" for i in range(1, 5))))
+        assert np.allclose(got, K.ravel(), rtol=1e-9, atol=0.0), (prefix, got, K)
+        assert np.max(np.abs(poles)) < 1.0
+        continuous, _, _ = control.lqr(A, B, q * np.eye(4), np.eye(1))
+        assert not np.allclose(got, continuous.ravel(), rtol=1e-3), "the sampled design differs"
+
+
 def test_given_gains_are_used_when_design_is_off(fmu_dir):
     gains = ["controller.design_K=false", "controller.K_1=-1100", "controller.K_2=-60", "controller.K_3=-250",
              "controller.K_4=-20"]
