@@ -78,8 +78,9 @@ def _cmd_run(args) -> int:
         finally:
             close()
         out = Path(args.out)
-        csv = write_csv(out / f"{scenario.name}.csv", rows, with_motor="motor" in scenario.instances)
-    print(summarize(rows))
+        with_motor = "motor" in scenario.instances
+        csv = write_csv(out / f"{scenario.name}.csv", rows, with_motor=with_motor)
+    print(summarize(rows, with_motor))
     print(f"trace: {csv}")
     if args.plot:
         png = plot_trace(rows, out / f"{scenario.name}.png", f"{scenario.name}: {scenario.title}")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -45,9 +46,17 @@ def plot_trace(rows: np.ndarray, path: Path, title: str = "") -> Path:
     for ax in axes:
         ax.grid(True, alpha=0.3)
     if title:
-        fig.suptitle(title)
+        fit_title(fig, title)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def fit_title(fig, title: str):
+    """The figure's title, wrapped to lines that fit its width (about 0.6 em per character)."""
+    width_pt = fig.get_figwidth() * 72.0
+    fontsize = 10.0
+    chars = max(20, int(width_pt / (0.6 * fontsize)))
+    return fig.suptitle(textwrap.fill(title, chars), fontsize=fontsize)

@@ -33,6 +33,7 @@ def test_run_direct_writes_trace_plot_and_summary(tmp_path):
                       "--set", "controller.kp=700", "--set", "plant.theta_b0_deg=30")
     assert result.returncode == 0, result.stderr
     assert "theta_b" in result.stdout and "peak |tau|" in result.stdout
+    assert "i_a" not in result.stdout, "no motor figures for the ideal-actuator system"
     rows = read_csv(tmp_path / "fig4_24_1khz.csv")
     assert list(rows.dtype.names) == ["time", "theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau", "tau_ref",
                                       "tau_d", "mode", "at_limit_b", "at_limit_p"]
@@ -113,3 +114,22 @@ def test_set_addresses_exactly_the_fmu_parameters(instance, fmu, fmu_dir):
     md = read_model_description(str(fmu_dir / f"{fmu}.fmu"))
     fmu_names = {v.name for v in md.modelVariables if v.causality == "parameter"}
     assert set(parameter_table(instance)) == fmu_names
+
+
+def test_a_long_plot_title_fits_the_figure():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from orchestrator.plotting import fit_title
+    from orchestrator.scenario import load_scenario
+
+    scenario = load_scenario("default")
+    fig = plt.figure(figsize=(8, 8.8))
+    text = fit_title(fig, f"{scenario.name}: {scenario.title}")
+    fig.canvas.draw()
+    box, page = text.get_window_extent(), fig.bbox
+    plt.close(fig)
+    assert page.x0 <= box.x0 and box.x1 <= page.x1, (box, page)
+    assert "\n" in text.get_text(), "the default scenario's title needs two lines at this width"
