@@ -57,8 +57,8 @@ class Scenario:
 
     def with_set(self, assignments: list[str], check: bool = True) -> "Scenario":
         """A copy with ``instance.name=value`` assignments applied (SI, or *_deg for angles);
-        ``disturbance.magnitude``, ``.start`` and ``.duration`` set the push. ``check``: validate the
-        result (``check``); without it, ``to_setup`` and ``direct.build`` still refuse bad values."""
+        ``disturbance.magnitude``, ``.start`` and ``.duration`` set the push. ``check``: run ``check`` on
+        the result; without it, ``to_setup`` and ``direct.build`` still refuse bad values."""
         new = copy.deepcopy(self)
         for text in assignments:
             if "=" not in text or "." not in text.split("=", 1)[0]:

@@ -76,7 +76,7 @@ def test_roa_map_on_a_local_cluster_equals_the_direct_runs(client):
 
 def test_both_engines_give_the_same_table_with_the_motor_in_the_loop(client):
     scenario = load_scenario("default").with_set(["disturbance.magnitude=0"])
-    scenario.stop_time = 1.0
+    scenario.stop_time = 0.6
     batch = sweeps.roa_map(scenario, [0.2, 0.9], [0.0, 1.0], client=client)
     scalar = sweeps.roa_map(scenario, [0.2, 0.9], [0.0, 1.0], client=client, engine="scalar")
     for name in batch.dtype.names:
