@@ -90,9 +90,9 @@ def _cmd_run(args) -> int:
 
 def _cmd_plot(args) -> int:
     from .plotting import plot_trace
-    from .recording import read_csv
+    from .recording import read_result
 
-    rows = read_csv(Path(args.csv))
+    rows = read_result(Path(args.csv))
     png = plot_trace(rows, Path(args.csv).with_suffix(".png"), Path(args.csv).stem)
     print(f"plot: {png}")
     return 0
@@ -203,7 +203,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--stop-time", type=float, help="override the stop time, s")
     p.add_argument("--direct", action="store_true", help="run the Python models in-process instead of the FMUs")
     p.set_defaults(func=_cmd_run)
-    p = sub.add_parser("plot", help="plot a CSV trace written by `run`")
+    p = sub.add_parser("plot", help="plot a CSV trace written by `run`, or another FMI tool's result CSV with the "
+                                    "FMUs' variable names (angles in rad)")
     p.add_argument("csv")
     p.set_defaults(func=_cmd_plot)
     p = sub.add_parser("build-fmus", help="build the three FMUs")

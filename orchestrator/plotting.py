@@ -9,37 +9,46 @@ import numpy as np
 
 
 def plot_trace(rows: np.ndarray, path: Path, title: str = "") -> Path:
-    """Stacked panels sharing the time axis; the motor's current and voltage when recorded."""
+    """Stacked panels sharing the time axis: the angles, and the torques, the mode and the motor's current
+    and voltage where the trace has them."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     names = rows.dtype.names
+    with_torque = any(n in names for n in ("tau", "tau_ref", "tau_d"))
+    with_mode = "mode" in names
     with_motor = "i_a" in names and np.any(rows["i_a"] != 0.0)
-    n = 4 if with_motor else 3
-    fig, axes = plt.subplots(n, 1, sharex=True, figsize=(8, 2.2 * n), constrained_layout=True)
+    n = 1 + with_torque + with_mode + with_motor
+    fig, axes = plt.subplots(n, 1, sharex=True, figsize=(8, 2.2 * max(n, 2)), constrained_layout=True, squeeze=False)
+    axes = list(axes[:, 0])
+    panels = iter(axes)
     t = rows["time"]
-    ax = axes[0]
+    ax = next(panels)
     ax.plot(t, rows["theta_b_deg"], label=r"$\theta_b$")
     ax.plot(t, rows["theta_p_deg"], label=r"$\theta_p$")
     ax.set_ylabel("angle [deg]")
     ax.legend(loc="upper right")
-    ax = axes[1]
-    ax.plot(t, rows["tau"], label=r"$\tau$")
-    if np.any(rows["tau_d"] != 0.0):
-        ax.plot(t, rows["tau_d"], label=r"$\tau_d$")
-    ax.set_ylabel("torque [N m]")
-    ax.legend(loc="upper right")
-    ax = axes[2]
-    ax.step(t, rows["mode"], where="post")
-    ax.set_ylabel("mode")
-    ax.set_yticks([1, 2, 3])
-    ax.set_yticklabels(["swing-up", "Lai 2", "LQR"])
+    if with_torque:
+        ax = next(panels)
+        for name, label in (("tau", r"$\tau$"), ("tau_ref", r"$\tau_{ref}$"), ("tau_d", r"$\tau_d$")):
+            if name in names and (name == "tau" or "tau" not in names and name == "tau_ref"
+                                  or name == "tau_d" and np.any(rows["tau_d"] != 0.0)):
+                ax.plot(t, rows[name], label=label)
+        ax.set_ylabel("torque [N m]")
+        ax.legend(loc="upper right")
+    if with_mode:
+        ax = next(panels)
+        ax.step(t, rows["mode"], where="post")
+        ax.set_ylabel("mode")
+        ax.set_yticks([1, 2, 3])
+        ax.set_yticklabels(["swing-up", "Lai 2", "LQR"])
     if with_motor:
-        ax = axes[3]
+        ax = next(panels)
         ax.plot(t, rows["i_a"], label=r"$i_a$ [A]")
-        ax.plot(t, rows["v_a"], label=r"$v_a$ [V]")
+        if "v_a" in names:
+            ax.plot(t, rows["v_a"], label=r"$v_a$ [V]")
         ax.set_ylabel("motor")
         ax.legend(loc="upper right")
     axes[-1].set_xlabel("time [s]")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -51,3 +52,33 @@ def read_csv(path: Path) -> np.ndarray:
     if data.dtype.names is None or "time" not in data.dtype.names:
         raise ValueError(f"{path}: not a trace CSV (no 'time' column)")
     return np.atleast_1d(data)
+
+
+def read_result(path: Path) -> np.ndarray:
+    """A trace of ours, or a result CSV of another FMI tool (fmpy's ``write_csv``, quoted names,
+    ``name [unit]`` headers), with the FMUs' variable names: angles in radians get their ``*_deg``
+    columns. ValueError if it has no time column or no bicycle and pendulum angles."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"no such file: {path}")
+    with open(path, encoding="ascii", errors="replace") as f:
+        header = f.readline()
+    names = [re.sub(r"\s*\[.*\]$", "", n.strip().strip('"').strip()) for n in header.split(",")]
+    names = ["time" if n.lower() == "time" else n for n in names]
+    if "time" not in names or len(set(names)) != len(names):
+        raise ValueError(f"{path}: not a result CSV (no 'time' column, or a repeated name)")
+    try:
+        data = np.genfromtxt(path, delimiter=",", skip_header=1, names=names, dtype=float, encoding="ascii")
+    except Exception as exc:
+        raise ValueError(f"{path}: not a result CSV ({exc})") from None
+    data = np.atleast_1d(data)
+    out_names = list(data.dtype.names)
+    added = [f"{n}_deg" for n in ("theta_b", "theta_p") if n in out_names and f"{n}_deg" not in out_names]
+    if len(added) + sum(n in out_names for n in ("theta_b_deg", "theta_p_deg")) < 2:
+        raise ValueError(f"{path}: no bicycle and pendulum angles (theta_b/theta_p in rad, or *_deg)")
+    out = np.zeros(len(data), dtype=[(n, "f8") for n in out_names + added])
+    for n in out_names:
+        out[n] = data[n]
+    for n in added:
+        out[n] = np.degrees(data[n[: -len("_deg")]])
+    return out

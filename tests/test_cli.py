@@ -4,9 +4,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from orchestrator.recording import read_csv
+from orchestrator.recording import read_csv, read_result
 from orchestrator.scenario import scenario_names
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -51,6 +52,25 @@ def test_plot_command(tmp_path):
     acrobike("run", "fig4_04", "--direct", "--out", str(tmp_path), "--stop-time", "0.2")
     result = acrobike("plot", str(tmp_path / "fig4_04.csv"))
     assert result.returncode == 0 and (tmp_path / "fig4_04.png").is_file()
+
+
+def test_plot_reads_an_fmpy_result_with_the_fmus_names(fmu_dir, tmp_path):
+    """fmpy's simulate_fmu and write_csv on the plant FMU: quoted names, angles in radians."""
+    from fmpy import simulate_fmu
+    from fmpy.util import write_csv
+
+    result = simulate_fmu(str(fmu_dir / "BicycleAcrobot.fmu"), stop_time=0.3, start_values={"theta_b0": 0.05})
+    write_csv(str(tmp_path / "plant.csv"), result)
+    rows = read_result(tmp_path / "plant.csv")
+    assert rows["theta_b_deg"][0] == pytest.approx(np.degrees(0.05), rel=1e-12)
+    assert rows["theta_b_deg"][-1] > rows["theta_b_deg"][0] + 0.5, "the bicycle falls"
+    plotted = acrobike("plot", str(tmp_path / "plant.csv"))
+    assert plotted.returncode == 0, plotted.stderr
+    assert (tmp_path / "plant.png").stat().st_size > 10000
+    (tmp_path / "bad.csv").write_text('"time","x"\n0.0,1.0\n')
+    refused = acrobike("plot", str(tmp_path / "bad.csv"))
+    assert refused.returncode == 2 and "no bicycle and pendulum angles" in refused.stderr
+    assert len(refused.stderr.strip().splitlines()) == 1
 
 
 BAD = [
