@@ -69,7 +69,7 @@ def read_result(path: Path) -> np.ndarray:
         raise ValueError(f"{path}: not a result CSV (no 'time' column, or a repeated name)")
     try:
         data = np.genfromtxt(path, delimiter=",", skip_header=1, names=names, dtype=float, encoding="ascii")
-    except Exception as exc:
+    except (ValueError, OSError) as exc:
         raise ValueError(f"{path}: not a result CSV ({exc})") from None
     data = np.atleast_1d(data)
     out_names = list(data.dtype.names)
