@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 
@@ -67,7 +68,11 @@ def _cmd_run(args) -> int:
     if args.stop_time is not None:
         scenario.stop_time = args.stop_time
         scenario.check()
+    if args.tag is not None and not re.fullmatch(r"[A-Za-z0-9._-]+", args.tag):
+        raise UsageError(f"--tag takes letters, digits, '.', '_' and '-', got {args.tag!r}")
+    stem = f"{scenario.name}-{args.tag}" if args.tag else scenario.name
     from .interrupt import StopOnSigint
+    from .provenance import describe, write_sidecar
 
     if not args.direct:
         _require_fmus(_fmu_dir(args))
@@ -79,11 +84,13 @@ def _cmd_run(args) -> int:
             close()
         out = Path(args.out)
         with_motor = "motor" in scenario.instances
-        csv = write_csv(out / f"{scenario.name}.csv", rows, with_motor=with_motor)
+        csv = write_csv(out / f"{stem}.csv", rows, with_motor=with_motor)
+        sidecar = write_sidecar(out / f"{stem}.json", describe(scenario, args.set or [], args.direct,
+                                                                None if args.direct else _fmu_dir(args)))
     print(summarize(rows, with_motor))
-    print(f"trace: {csv}")
+    print(f"trace: {csv}, {sidecar.name}")
     if args.plot:
-        png = plot_trace(rows, out / f"{scenario.name}.png", f"{scenario.name}: {scenario.title}")
+        png = plot_trace(rows, out / f"{stem}.png", f"{scenario.name}: {scenario.title}")
         print(f"plot: {png}")
     return 0
 
@@ -202,6 +209,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "disturbance.magnitude, .start, .duration set the push")
     p.add_argument("--stop-time", type=float, help="override the stop time, s")
     p.add_argument("--direct", action="store_true", help="run the Python models in-process instead of the FMUs")
+    p.add_argument("--tag", help="write NAME-TAG.csv/.json/.png, so that runs with other settings do not overwrite "
+                                 "each other")
     p.set_defaults(func=_cmd_run)
     p = sub.add_parser("plot", help="plot a CSV trace written by `run`, or another FMI tool's result CSV with the "
                                     "FMUs' variable names (angles in rad)")

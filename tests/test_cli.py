@@ -153,3 +153,27 @@ def test_a_long_plot_title_fits_the_figure():
     plt.close(fig)
     assert page.x0 <= box.x0 and box.x1 <= page.x1, (box, page)
     assert "\n" in text.get_text(), "the default scenario's title needs two lines at this width"
+
+
+def test_each_run_says_what_produced_it_and_tags_keep_runs_apart(tmp_path, fmu_dir):
+    import json
+
+    from fmpy import read_model_description
+
+    for tag, tilt in (("a", "0.3"), ("b", "0.5")):
+        result = acrobike("run", "fig4_04", "--direct", "--out", str(tmp_path), "--stop-time", "0.02", "--tag", tag,
+                          "--set", f"plant.theta_b0_deg={tilt}")
+        assert result.returncode == 0, result.stderr
+    a, b = (json.loads((tmp_path / f"fig4_04-{t}.json").read_text()) for t in "ab")
+    assert a["set"] == ["plant.theta_b0_deg=0.3"] and b["set"] == ["plant.theta_b0_deg=0.5"]
+    assert read_csv(tmp_path / "fig4_04-b.csv")["theta_b_deg"][0] == pytest.approx(0.5)
+    assert a["scenario"] == "fig4_04" and a["path"] == "direct" and a["fmus"] == {}
+    assert a["stop_time"] == 0.02 and a["rates"]["controller"] == 1e-4 and a["versions"]["numpy"]
+    assert a["git_revision"] is None or len(a["git_revision"]) == 40
+    result = acrobike("--fmu-dir", str(fmu_dir), "run", "default", "--out", str(tmp_path), "--stop-time", "0.01")
+    assert result.returncode == 0, result.stderr
+    fmus = json.loads((tmp_path / "default.json").read_text())["fmus"]
+    assert fmus == {name: read_model_description(str(fmu_dir / f"{name}.fmu")).guid
+                    for name in ("Supervisor", "DCMotorDrive", "BicycleAcrobot")}
+    refused = acrobike("run", "fig4_04", "--direct", "--tag", "a/b")
+    assert refused.returncode == 2 and "--tag takes letters" in refused.stderr
