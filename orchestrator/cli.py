@@ -25,25 +25,17 @@ def _require_fmus(fmu_dir: Path) -> None:
         raise UsageError(f"the FMUs in {fmu_dir} are missing or older than the sources; run `acrobike build-fmus`")
 
 
-def _progress_bar(stream=sys.stderr):
-    import time
+def _progress_bar(show: bool):
+    """A tqdm bar on stderr (percent done, elapsed, ETA) shown once a run has taken 1 s, when ``show``."""
+    from tqdm import tqdm
 
-    start = time.monotonic()
-    state = {"shown": False}
+    bar = tqdm(total=100.0, unit="%", delay=1.0, disable=not show, file=sys.stderr,
+               bar_format="{l_bar}{bar}| {n:.0f}/100 % [{elapsed}<{remaining}]")
 
     def update(fraction: float) -> None:
-        if not state["shown"] and time.monotonic() - start < 1.0:
-            return  # short runs stay quiet
-        filled = int(40 * fraction)
-        stream.write(f"\r[{'#' * filled}{'.' * (40 - filled)}] {100 * fraction:5.1f} %")
-        stream.flush()
-        state["shown"] = True
+        bar.update(100.0 * fraction - bar.n)
 
-    def close() -> None:
-        if state["shown"]:
-            stream.write("\n")
-
-    return update, close
+    return update, bar.close
 
 
 def _cmd_list(args) -> int:
@@ -76,7 +68,7 @@ def _cmd_run(args) -> int:
 
     if not args.direct:
         _require_fmus(_fmu_dir(args))
-    update, close = _progress_bar()
+    update, close = _progress_bar((sys.stderr.isatty() or args.progress) and not args.quiet)
     with StopOnSigint() as stop:
         try:
             rows = simulate(scenario, direct=args.direct, fmu_dir=_fmu_dir(args), progress=update, stop=stop)
@@ -211,6 +203,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--direct", action="store_true", help="run the Python models in-process instead of the FMUs")
     p.add_argument("--tag", help="write NAME-TAG.csv/.json/.png, so that runs with other settings do not overwrite "
                                  "each other")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--progress", action="store_true", help="a progress bar also when stderr is not a terminal")
     p.set_defaults(func=_cmd_run)
     p = sub.add_parser("plot", help="plot a CSV trace written by `run`, or another FMI tool's result CSV with the "
                                     "FMUs' variable names (angles in rad)")

@@ -177,3 +177,14 @@ def test_each_run_says_what_produced_it_and_tags_keep_runs_apart(tmp_path, fmu_d
                     for name in ("Supervisor", "DCMotorDrive", "BicycleAcrobot")}
     refused = acrobike("run", "fig4_04", "--direct", "--tag", "a/b")
     assert refused.returncode == 2 and "--tag takes letters" in refused.stderr
+
+
+def test_the_progress_bar_is_tqdms_and_only_where_asked_for(tmp_path):
+    # about 2.5 s, so that the bar (shown once a run has taken 1 s) appears
+    common = ("run", "fig4_24", "--direct", "--out", str(tmp_path), "--stop-time", "1.0")
+    piped = acrobike(*common)
+    forced = acrobike(*common, "--progress")
+    quiet = acrobike(*common, "--progress", "--quiet")
+    assert all(r.returncode == 0 for r in (piped, forced, quiet)), forced.stderr
+    assert piped.stderr == "" and quiet.stderr == "", "quiet when stderr is not a terminal, and with --quiet"
+    assert "100/100 %" in forced.stderr and "<00:00]" in forced.stderr, forced.stderr[-300:]

@@ -26,7 +26,7 @@ def _interrupt(args, delays, ready, cwd=ROOT):
         if ready == "stdout":
             early[p] = ("", "")
             p.stdout.readline()
-        else:  # the CLI: its progress bar, drawn once the co-simulation has run for 1 s
+        else:  # the CLI: its progress bar (--progress), drawn once the co-simulation has run for 1 s
             seen = ""
             while not seen.endswith("[") and p.poll() is None:
                 seen += p.stderr.read(1)
@@ -47,9 +47,9 @@ def _interrupt(args, delays, ready, cwd=ROOT):
 def test_ctrl_c_during_acrobike_run_frees_the_fmus_and_exits_130(fmu_dir, tmp_path):
     out = tmp_path / "results"
     args = [sys.executable, "-m", "orchestrator", "--fmu-dir", str(fmu_dir), "run", "fig4_24_1khz", "--stop-time", "60",
-            "--out", str(out)]
+            "--out", str(out), "--progress"]
     for rc, stdout, stderr in _interrupt(args, [0.0, 0.7, 1.4], ready="stderr"):
-        lines = [line for line in stderr.replace("\r", "\n").splitlines() if line.strip() and "[" not in line[:1]]
+        lines = [line for line in stderr.replace("\r", "\n").splitlines() if line.strip() and "%|" not in line]
         assert rc == 130, (rc, stderr[-1000:])
         assert len(lines) == 1 and lines[0].startswith("acrobike: interrupted at t = "), stderr[-1000:]
         assert "Traceback" not in stderr and stdout == ""
