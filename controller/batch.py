@@ -48,10 +48,10 @@ def constants(supervisor: Supervisor) -> np.ndarray:
     out[JT0], out[JT1], out[JL1] = p.m_b * p.r_b**2, p.m_p * p.l**2, p.m_p * p.l
     out[KP0], out[TWO_LR], out[TWO] = 1.0 + p.m_b * p.r_b**2 / (p.m_p * p.r_p**2) + lr * lr, 2.0 * lr, 2.0
     out[K0:K0 + 4], out[KF0:KF0 + 4] = supervisor.K, supervisor.K_pfl
+    options = {"strategy": STRATEGIES, "u0_mode": U0_MODES, "pfl_inertia": PFL_INERTIAS}
     for name in _PARAMS:
         value = getattr(c, name)
-        codes = {"strategy": STRATEGIES, "u0_mode": U0_MODES, "pfl_inertia": PFL_INERTIAS}.get(name)
-        out[INDEX[name]] = codes[value] if codes else float(value)
+        out[INDEX[name]] = options[name][value] if name in options else float(value)
     return out
 
 

@@ -91,6 +91,20 @@ def _wrap_deg(angle_deg):
 
 
 @pb.inline
+def _evaluate_row(x, angle_tol, rate_tol):
+    """(θb, θp) in degrees wrapped to (−180°, 180°], and whether the row meets the balanced criterion."""
+    final_b, final_p = _wrap_deg(x[0] * RAD_TO_DEG), _wrap_deg(x[1] * RAD_TO_DEG)
+    inside = abs(final_b) <= angle_tol and abs(final_p) <= angle_tol and abs(x[2]) <= rate_tol and abs(x[3]) <= rate_tol
+    return final_b, final_p, inside
+
+
+@pb.inline
+def _peak(peak, value):
+    """max(peak, |value|), NaN once either is NaN (numpy's max over the rows)."""
+    return math.nan if math.isnan(value) or math.isnan(peak) else max(peak, abs(value))
+
+
+@pb.inline
 def _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a):
     trace[r, 0], trace[r, 1], trace[r, 2], trace[r, 3], trace[r, 4] = t, x[0] * RAD_TO_DEG, x[1] * RAD_TO_DEG, x[2], x[3]
     trace[r, 5], trace[r, 6], trace[r, 7], trace[r, 8] = tau, tau_ref, tau_d, mode
@@ -139,13 +153,10 @@ def _run_one(I, X, P, C, D, ds, criterion, result, trace, keep):
         if k % n_out == 0:
             if keep:
                 _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a)
-            final_b, final_p = _wrap_deg(x[0] * RAD_TO_DEG), _wrap_deg(x[1] * RAD_TO_DEG)
-            inside = (abs(final_b) <= angle_tol and abs(final_p) <= angle_tol and abs(x[2]) <= rate_tol
-                      and abs(x[3]) <= rate_tol)
+            final_b, final_p, inside = _evaluate_row(x, angle_tol, rate_tol)
             if not inside:
                 last_out = r
-            peak_tau = math.nan if math.isnan(tau) or math.isnan(peak_tau) else max(peak_tau, abs(tau))
-            peak_i = math.nan if math.isnan(i_a) or math.isnan(peak_i) else max(peak_i, abs(i_a))
+            peak_tau, peak_i = _peak(peak_tau, tau), _peak(peak_i, i_a)
             t_last = t
             r += 1
         if k < n_steps and k % n_plant == 0:
@@ -159,12 +170,10 @@ def _run_one(I, X, P, C, D, ds, criterion, result, trace, keep):
                 # again, so every later step repeats this one exactly; the remaining rows equal this row
                 rows_end = n_steps // n_out + 1
                 if r < rows_end:
-                    final_b, final_p = _wrap_deg(x[0] * RAD_TO_DEG), _wrap_deg(x[1] * RAD_TO_DEG)
-                    inside = (abs(final_b) <= angle_tol and abs(final_p) <= angle_tol and abs(x[2]) <= rate_tol
-                              and abs(x[3]) <= rate_tol)
+                    final_b, final_p, inside = _evaluate_row(x, angle_tol, rate_tol)
                     if not inside:
                         last_out = rows_end - 1
-                    peak_tau = math.nan if math.isnan(tau) or math.isnan(peak_tau) else max(peak_tau, abs(tau))
+                    peak_tau = _peak(peak_tau, tau)
                     if keep:
                         for j in range(r, rows_end):
                             _record(trace, j, (j * n_out) * h, x, tau, tau_ref, 0.0, mode, at_b, at_p, i_a, v_a)
