@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import subprocess
 from datetime import UTC, datetime
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 from .parameters import INSTANCE_FMUS
+from .recording import write_atomically
 from .scenario import Scenario
 
 PACKAGES = ("acrobike", "numpy", "scipy", "matplotlib", "fmpy", "pythonfmu", "numba", "dask")
@@ -43,16 +43,9 @@ def describe(scenario: Scenario, assignments: list[str], direct: bool, fmu_dir: 
 
 
 def write_sidecar(path: Path, info: dict) -> Path:
-    """The description as JSON, written to a temporary file and renamed (never a partial file)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.partial")
-    try:
-        tmp.write_text(json.dumps(info, indent=2) + "\n")
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-    return path
+    """The description as JSON, written atomically (recording.write_atomically)."""
+    text = json.dumps(info, indent=2) + "\n"
+    return write_atomically(path, lambda tmp: tmp.write_text(text))
 
 
 def _version(package: str) -> str | None:

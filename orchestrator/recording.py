@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -28,12 +29,18 @@ def write_table(path: Path, table: np.ndarray, names: list[str], digits: int = 1
     the complete new one, never a part.
     """
     fmt = ["%d" if table.dtype[n].kind == "i" else f"%.{digits}g" for n in names]
+    data = np.column_stack([table[n] for n in names]) if len(table) else np.zeros((0, len(names)))
+    return write_atomically(path, lambda tmp: np.savetxt(tmp, data, fmt=fmt, delimiter=",", header=",".join(names),
+                                                         comments=""))
+
+
+def write_atomically(path: Path, write: Callable[[Path], object]) -> Path:
+    """``write`` a temporary file beside ``path``, then rename it: ``path`` is the old file or the whole new one."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    data = np.column_stack([table[n] for n in names]) if len(table) else np.zeros((0, len(names)))
     tmp = path.with_name(f".{path.name}.partial")
     try:
-        np.savetxt(tmp, data, fmt=fmt, delimiter=",", header=",".join(names), comments="")
+        write(tmp)
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
