@@ -17,7 +17,10 @@ def plot_trace(rows: np.ndarray, path: Path, title: str = "") -> Path:
     import matplotlib.pyplot as plt
 
     names = rows.dtype.names
-    with_torque = any(n in names for n in ("tau", "tau_ref", "tau_d"))
+    torques = ["tau"] if "tau" in names else ["tau_ref"] if "tau_ref" in names else []
+    if "tau_d" in names and np.any(rows["tau_d"] != 0.0):
+        torques.append("tau_d")
+    with_torque = bool(torques)
     with_mode = "mode" in names
     with_motor = "i_a" in names and np.any(rows["i_a"] != 0.0)
     n = 1 + with_torque + with_mode + with_motor
@@ -32,10 +35,9 @@ def plot_trace(rows: np.ndarray, path: Path, title: str = "") -> Path:
     ax.legend(loc="upper right")
     if with_torque:
         ax = next(panels)
-        for name, label in (("tau", r"$\tau$"), ("tau_ref", r"$\tau_{ref}$"), ("tau_d", r"$\tau_d$")):
-            if name in names and (name == "tau" or "tau" not in names and name == "tau_ref"
-                                  or name == "tau_d" and np.any(rows["tau_d"] != 0.0)):
-                ax.plot(t, rows[name], label=label)
+        labels = {"tau": r"$\tau$", "tau_ref": r"$\tau_{ref}$", "tau_d": r"$\tau_d$"}
+        for name in torques:
+            ax.plot(t, rows[name], label=labels[name])
         ax.set_ylabel("torque [N m]")
         ax.legend(loc="upper right")
     if with_mode:
