@@ -2,10 +2,11 @@
 
 from .laws import sat, wrap_angle
 from .lqr import design_lqr, pfl_lqr, upright_lqr
-from .params import PFL_INERTIAS, PLANT_MODEL_FIELDS, STRATEGIES, U0_MODES, ControllerParams
+from .params import BOOLEAN_FIELDS, PFL_INERTIAS, PLANT_MODEL_FIELDS, STRATEGIES, U0_MODES, ControllerParams
 from .supervisor import MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, Supervisor
 
 __all__ = [
+    "BOOLEAN_FIELDS",
     "ControllerParams",
     "MODE_BALANCE",
     "MODE_SWING_UP_1",

@@ -38,9 +38,16 @@ N_CONSTANTS = pb.N_CONSTANTS + len(INDEX)
 TWO_PI = 2.0 * math.pi
 
 
+#: The strategies compiled here; the others (learned_throw) run on the scalar path only.
+STRATEGIES_COMPILED = ("lqr", "lai", "kobayashi", "pfl_pd", "pfl_lqr")
+
+
 def constants(supervisor: Supervisor) -> np.ndarray:
-    """The constants vector of a Supervisor: its model, its designed gains and its parameters."""
+    """The constants vector of a Supervisor: its model, its designed gains and its parameters.
+    ValueError for a strategy that is not compiled (``STRATEGIES_COMPILED``)."""
     model, c = supervisor.model, supervisor.params
+    if c.strategy not in STRATEGIES_COMPILED:
+        raise ValueError(f"the batch engine has no strategy {c.strategy!r}; run it with engine scalar")
     p = model.params
     lr = p.l / p.r_p
     out = np.zeros(N_CONSTANTS)

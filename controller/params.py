@@ -6,12 +6,14 @@ import math
 from dataclasses import dataclass, field, fields, replace
 from typing import Any, Mapping
 
-STRATEGIES = {"lqr": 1, "lai": 2, "kobayashi": 3, "pfl_pd": 4, "pfl_lqr": 5}
+STRATEGIES = {"lqr": 1, "lai": 2, "kobayashi": 3, "pfl_pd": 4, "pfl_lqr": 5, "learned_throw": 6}
 #: The plant parameters the control laws use: the controller's model of the plant.
 PLANT_MODEL_FIELDS = ("m_b", "m_p", "r_b", "r_p", "l", "I_b", "I_p", "g", "J_rotor", "gear_ratio")
 U0_MODES = {"zero": 0, "sat": 1, "atan": 2, "tanh": 3}
 #: The J_tot of the PFL torque (Eq. 3.21/4.33): Eq. 3.19's, or the listings' ``mb*rb^2+mp*l*sin(x(2))^2``.
 PFL_INERTIAS = {"eq3_19": 1, "listing": 2}
+#: The true/false parameters (FMI Booleans).
+BOOLEAN_FIELDS = ("balance", "limit_torque", "lqr_discrete", "id_torque_equation")
 
 
 def _p(default: Any, unit: str, description: str, source: str = "", bounds: tuple[float, float] | None = None) -> Any:
@@ -34,7 +36,8 @@ class ControllerParams:
     The LQR gains are computed from the controller's plant model, never pasted.
     """
 
-    strategy: str = _p("pfl_pd", "", "control law: lqr, lai, kobayashi, pfl_pd or pfl_lqr", "ch. 4")
+    strategy: str = _p("pfl_pd", "", "control law: lqr, lai, kobayashi, pfl_pd, pfl_lqr or learned_throw "
+                       "(controller.throw)", "ch. 4; docs/swingup.md")
     sample_period: float = _p(1e-3, "s", "controller sample period", "issue: 1 kHz control", (1e-7, 1.0))
     limit_torque: bool = _p(False, "", "clip the output torque to ±tau_max", "thesis: no limit")
     tau_max: float = _p(100.0, "N.m", "torque limit on the output, used with limit_torque", "our choice", (1e-3, 1e6))
@@ -86,6 +89,28 @@ class ControllerParams:
     mu: float = _p(100.0, "1/s", "Kobayashi energy rate μ > 0", "Eq. 4.23, listing Sec. 4.2.6", (1e-9, 1e6))
     epsilon: float = _p(0.001, "rad/s", "Kobayashi regulariser ε << 1", "Eq. 4.24, listing Sec. 4.2.6", (1e-9, 1.0))
 
+    # learned throw (controller.throw, docs/swingup.md)
+    throw_rate: float = _p(6.68, "1/s", "learned throw: rate r = 1/duration of the first throw; later throws learn it "
+                           "(6.68: Table 2.1's plant balances at 1 kHz from 6.65 to 6.71)", "docs/swingup.md", (0.1, 100.0))
+    throw_slope: float = _p(3.5e-3, "s2", "learned throw: slope of the energy error y (units of E_top) over r^2, "
+                            "for the first correction", "docs/swingup.md, measured on Table 2.1's plant", (1e-6, 1.0))
+    throw_start: float = _p(math.radians(108.0), "rad", "learned throw: pendulum angle |θp| the throw starts from",
+                            "docs/swingup.md: 2° inside the 110° stop", (0.1, math.pi))
+    catch_theta_b: float = _p(math.radians(8.0), "rad", "learned throw: the LQR takes over within this |θb|, on the "
+                              "approach curve", "docs/swingup.md", (1e-4, math.pi / 2))
+    catch_band: float = _p(0.05, "rad/s", "learned throw: the largest |θ̇b − approach curve| at the catch",
+                           "docs/swingup.md: the LQR's band at 8°", (1e-6, 10.0))
+    flight_kp: float = _p(400.0, "1/s2", "learned throw: PD holding the pendulum at 0 in flight, ω0²", "our choice",
+                          (0.0, 1e6))
+    flight_kd: float = _p(40.0, "1/s", "learned throw: PD holding the pendulum at 0 in flight, 2ζω0", "our choice",
+                          (0.0, 1e4))
+    id_torque_equation: bool = _p(True, "", "learned throw: identify with the pendulum's equation too, which needs "
+                                  "the torque applied to be the one commanded; false with a drive that saturates: "
+                                  "the bicycle's equation alone (no torque in it), the scale from the prior",
+                                  "docs/swingup.md")
+    id_prior: float = _p(0.15, "", "learned throw: relative standard deviation of the model's constants, the "
+                         "prior of the identification", "our choice: the ±10 % spread", (1e-6, 10.0))
+
     def __post_init__(self) -> None:
         for name in ("K", "K_pfl"):
             if getattr(self, name) is not None:
@@ -101,7 +126,7 @@ class ControllerParams:
         if self.pfl_inertia not in PFL_INERTIAS:
             raise ValueError(f"controller pfl_inertia must be one of {', '.join(PFL_INERTIAS)}, "
                              f"got {self.pfl_inertia!r}")
-        for name in ("balance", "limit_torque", "lqr_discrete"):
+        for name in BOOLEAN_FIELDS:
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"controller parameter {name} must be true or false, got {getattr(self, name)!r}")
         for f in fields(self):

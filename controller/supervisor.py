@@ -10,6 +10,8 @@ from plant import Acrobot, PlantParams
 from . import laws
 from .lqr import pfl_lqr, upright_lqr
 from .params import ControllerParams
+from .throw import STATE_LENGTH as THROW_STATE_LENGTH
+from .throw import LearnedThrow
 
 #: Controller modes, the ``mode`` output. Law 1 is the strategy's swing-up law
 #: (Lai's V1, Kobayashi's energy law, or the PFL PD), law 2 is Lai's V2.
@@ -37,7 +39,8 @@ class Supervisor:
     Balance/swing-up switching follows the listing ``hysteresis``: LQR engages when
     |θb| ≤ roa_b and |θp| ≤ roa_p, and stays engaged while |θb| ≤ β1 and |θp| ≤ β2
     (angles wrapped to (−π, π]); with ``balance`` off it never engages. Strategy ``lqr`` and
-    ``pfl_lqr`` balance all the time.
+    ``pfl_lqr`` balance all the time. Strategy ``learned_throw`` is ``controller.throw.LearnedThrow``,
+    which catches with its own LQR on the approach curve and identifies the plant as it goes.
 
     The LQR gains are designed from the model (scipy's Riccati solvers, designs cached per
     process), continuous or, with ``lqr_discrete``, for the loop sampled at ``sample_period``,
@@ -58,6 +61,7 @@ class Supervisor:
         period = c.sample_period if c.lqr_discrete else None
         self.K = c.K if c.K is not None else _designed(p, "upright", c.lqr_q, c.lqr_r, period)
         self.K_pfl = c.K_pfl if c.K_pfl is not None else _designed(p, "pfl", c.pfl_lqr_q, c.pfl_lqr_r, period)
+        self.throw = LearnedThrow(c, self.model) if c.strategy == "learned_throw" else None
         self.reset()
 
     def reset(self) -> None:
@@ -66,6 +70,8 @@ class Supervisor:
         self.lqr_engaged = False
         self.lqr_first_time = math.nan
         self._n_next = 0
+        if self.throw is not None:
+            self.throw.reset()
 
     # ----- sampling -----------------------------------------------------------------
     def do_step(self, t: float, h: float, x) -> float:
@@ -107,6 +113,10 @@ class Supervisor:
             mode, tau = MODE_BALANCE, laws.state_feedback(self.K, x)
         elif s == "pfl_lqr":
             mode, tau = MODE_BALANCE, laws.pfl_lqr_law(self.model, self.K_pfl, x, c.pfl_inertia)
+        elif s == "learned_throw":
+            balancing, tau = self.throw.sample(t, x)
+            mode = MODE_BALANCE if balancing else MODE_SWING_UP_1
+            self.lqr_engaged = balancing
         else:
             self.lqr_engaged = self._lqr_on(x)
             if self.lqr_engaged:
@@ -142,8 +152,17 @@ class Supervisor:
 
     # ----- state save/restore -------------------------------------------------------
     def get_state(self) -> tuple:
-        return (self.tau_ref, self.mode, self.lqr_engaged, self.lqr_first_time, self._n_next)
+        """The numbers that, with the parameters, make the future: τ_ref, mode, engaged, first LQR time,
+        next sample, then the learned throw's (``LearnedThrow.get_state``) for that strategy."""
+        own = (self.tau_ref, self.mode, self.lqr_engaged, self.lqr_first_time, self._n_next)
+        return own + (self.throw.get_state() if self.throw is not None else ())
 
     def set_state(self, state: tuple) -> None:
+        """Restore ``get_state``'s numbers; ValueError if their count does not fit the strategy."""
+        expected = 5 + (THROW_STATE_LENGTH if self.throw is not None else 0)
+        if len(state) != expected:
+            raise ValueError(f"a {self.params.strategy} supervisor state has {expected} numbers, got {len(state)}")
+        if self.throw is not None:
+            self.throw.set_state(state[5:])
         self.tau_ref, self.mode, self.lqr_engaged, self.lqr_first_time, self._n_next = (
             float(state[0]), int(state[1]), bool(state[2]), float(state[3]), int(state[4]))

@@ -17,8 +17,8 @@ import math
 import re
 from dataclasses import dataclass, field, fields
 
-from controller import (MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, PFL_INERTIAS, PLANT_MODEL_FIELDS, STRATEGIES,
-                        U0_MODES, ControllerParams, Supervisor)
+from controller import (BOOLEAN_FIELDS, MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, PFL_INERTIAS,
+                        PLANT_MODEL_FIELDS, STRATEGIES, U0_MODES, ControllerParams, Supervisor)
 from controller.supervisor import MAX_SAMPLES_PER_STEP as SUPERVISOR_MAX_SAMPLES
 from motor import CONTROL_MODES, DCMotorDrive, MotorParams
 from motor.drive import MAX_SAMPLES_PER_STEP as DRIVE_MAX_SAMPLES
@@ -217,7 +217,7 @@ def supervisor_spec() -> FmuSpec:
                   f"J_tot of the PFL torque (PFL PD and PFL-LQR): {_options(PFL_INERTIAS)} (the listings' "
                   "m_b*r_b^2 + m_p*l*sin(theta_p)^2, docs/errata.md item 5)",
                   (min(PFL_INERTIAS.values()), max(PFL_INERTIAS.values())))
-        elif name in ("balance", "limit_torque", "lqr_discrete"):
+        elif name in BOOLEAN_FIELDS:
             s.add(name, "Boolean", "parameter", "fixed", default, None, _param_text(description, source))
         else:
             s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit), _param_text(description, source),

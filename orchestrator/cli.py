@@ -247,7 +247,7 @@ def build_parser() -> argparse.ArgumentParser:
                             "disturbance.magnitude, .start, .duration)")
         p.add_argument("--engine", choices=("batch", "scalar"), default="batch",
                        help="batch: compiled, many runs per task (default); scalar: simulate_direct, one at a time; "
-                            "the same numbers")
+                            "the same numbers. Strategies the batch engine lacks (learned_throw) run on scalar")
     p = sub.add_parser("report", help="run every claim and scenario and write docs/reproduction.md")
     p.add_argument("--out", help="the report's path (default: docs/reproduction.md; plots beside it in figures/)")
     p.add_argument("--workers", type=int, help="worker processes (default: one per core)")

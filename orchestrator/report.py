@@ -279,9 +279,18 @@ def claims_table(section: str) -> str:
 
 
 # ----- scenarios ---------------------------------------------------------------------------------
+#: Scenarios of designs beyond the thesis, reported in docs/swingup.md rather than here.
+BEYOND_THESIS = ("swingup", "swingup_motor")
+
+
+def thesis_scenario_names() -> list[str]:
+    return [n for n in scenario_names() if n not in BEYOND_THESIS]
+
+
 def figure_names() -> list[str]:
-    """The scenarios the report shows in its own rows: all but the 1 kHz twins (shown beside them)."""
-    return [n for n in scenario_names() if not n.endswith(TWIN_SUFFIX)]
+    """The scenarios the report shows in its own rows: all but the 1 kHz twins (shown beside them) and
+    the designs beyond the thesis."""
+    return [n for n in thesis_scenario_names() if not n.endswith(TWIN_SUFFIX)]
 
 
 def twin_of(name: str) -> str | None:
@@ -441,7 +450,7 @@ def _key(name: str, changes: dict) -> tuple:
 
 def build(halving: bool = True, workers: int | None = None, figures: Path = FIGURES, log=sys.stderr) -> str:
     """Run everything and return the report's text (plots written to ``figures``)."""
-    names = scenario_names()
+    names = thesis_scenario_names()
     jobs = [(n, {}) for n in names]
     figures_only = [n for n in figure_names() if n.startswith("fig")]
     if halving:

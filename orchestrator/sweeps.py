@@ -110,6 +110,14 @@ def run_batch(scenario: Scenario, points: Sequence[Sequence[str]]) -> list[dict[
             for row in table]
 
 
+def batch_compiles(scenario: Scenario) -> bool:
+    """Whether the batch engine has the scenario's control strategy (``controller.batch.STRATEGIES_COMPILED``);
+    sweeps of the others run on the scalar engine."""
+    from controller.batch import STRATEGIES_COMPILED
+
+    return scenario.to_setup().controller.strategy in STRATEGIES_COMPILED
+
+
 def _run_chunk(scenario: Scenario, chunk: list[tuple[str, ...]], engine: str) -> list[dict[str, float]]:
     if engine == "batch":
         return run_batch(scenario, chunk)
@@ -162,6 +170,8 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
         raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     for point in points[:1] + points[-1:]:
         scenario.with_set(list(point))
+    if engine == "batch" and not batch_compiles(scenario):
+        engine = "scalar"
     from distributed import as_completed
     from tqdm import tqdm
 

@@ -82,7 +82,7 @@ BAD = [
     (("run", "fig4_24", "--set", "plant.max_substep=1e-300"), "plant.max_substep = 1e-300 s is outside its bounds"),
     (("run", "default", "--set", "motor.V_an=1e308"), "motor.V_an = 1e+308 V is outside its bounds [1.0, 1000.0]"),
     (("run", "default", "--set", "motor.T_s=1e-12"), "motor.T_s = 1e-12 s is outside its bounds"),
-    (("run", "fig4_24", "--set", "controller.strategy=2.5"), "controller.strategy must be an integer in [1, 5]"),
+    (("run", "fig4_24", "--set", "controller.strategy=2.5"), "controller.strategy must be an integer in [1, 6]"),
     (("run", "fig4_24", "--set", "controller.balance=3"), "controller.balance must be true or false"),
     (("run", "fig4_24", "--set", "controller.K_1=-900"),
      "controller.K_1 is used only with controller.design_K = false"),

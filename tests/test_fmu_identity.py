@@ -78,7 +78,9 @@ def test_supervisor_bit_identical(load, strategy):
         expected = ref.do_step(t, h, x)
         assert fmu.get("tau_ref", "mode") == (expected, ref.mode), t
         modes.add(ref.mode)
-    assert len(modes) >= (1 if strategy in ("lqr", "pfl_lqr") else 2)
+    # lqr and pfl_lqr balance throughout; learned_throw starts in Eq. 4.18's region here and holds on
+    # (its throws are checked through the FMU by the swingup scenarios)
+    assert len(modes) >= (1 if strategy in ("lqr", "pfl_lqr", "learned_throw") else 2)
 
 
 @pytest.mark.parametrize("divisor", [2, 5])

@@ -16,6 +16,11 @@ CASES = {
     "Supervisor": ({"strategy": 2}, lambda f, t: f.set(theta_b=0.3 * math.sin(3 * t), theta_p=2.0 * math.sin(5 * t),
                                                        omega_b=0.9 * math.cos(3 * t), omega_p=10 * math.cos(5 * t)),
                    ("tau_ref", "mode"), 2.5e-4),
+    # the learned throw carries its identification (normal equations) and learning in the state
+    "Supervisor/learned_throw": ({"strategy": 6},
+                                 lambda f, t: f.set(theta_b=0.5 * math.sin(3 * t), theta_p=1.8 * math.sin(5 * t),
+                                                    omega_b=1.5 * math.cos(3 * t), omega_p=9 * math.cos(5 * t)),
+                                 ("tau_ref", "mode"), 1e-3),
 }
 
 
@@ -32,7 +37,7 @@ def _run(f, drive, outputs, t, h, n):
 @pytest.mark.parametrize("model", sorted(CASES))
 def test_save_step_restore_step_is_bit_identical(load, model):
     params, drive, outputs, h = CASES[model]
-    f = load(model).init(params)
+    f = load(model.split("/")[0]).init(params)
     _, t = _run(f, drive, outputs, 0.0, h, 150)
     state = f.fmu.getFMUstate()
     first, t_end = _run(f, drive, outputs, t, h, 200)
@@ -42,7 +47,7 @@ def test_save_step_restore_step_is_bit_identical(load, model):
     # a serialised state restores into another instance of the same FMU
     blob = f.fmu.serializeFMUstate(state)
     f.fmu.freeFMUstate(state)
-    other = load(model).init(params)
+    other = load(model.split("/")[0]).init(params)
     copied = other.fmu.deSerializeFMUstate(blob)
     other.fmu.setFMUstate(copied)
     other.fmu.freeFMUstate(copied)
