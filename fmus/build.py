@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import os
 import pprint
 import re
 import shutil
@@ -18,7 +19,20 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 HERE = Path(__file__).resolve().parent
-DEFAULT_OUT = ROOT / "build" / "fmus"
+#: A source checkout (pyproject.toml beside the packages), not an installed wheel.
+CHECKOUT = (ROOT / "pyproject.toml").is_file()
+
+
+def _default_out() -> Path:
+    """build/fmus in a checkout; installed, the user's cache ($XDG_CACHE_HOME or ~/.cache)/acrobike/fmus,
+    since site-packages is no place to write."""
+    if CHECKOUT:
+        return ROOT / "build" / "fmus"
+    cache = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(cache) / "acrobike" / "fmus"
+
+
+DEFAULT_OUT = _default_out()
 FMU_NAMES = ("BicycleAcrobot", "DCMotorDrive", "Supervisor")
 BUILD_INFO = "resources/acrobike_build.json"
 _SOURCE_DIRS = ("plant", "motor", "controller", "fmus")
@@ -65,9 +79,16 @@ def source_hash() -> str:
 
 
 def project_version() -> str:
+    """pyproject.toml's version in a checkout, the installed distribution's otherwise."""
     try:
         return tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]["version"]
     except (OSError, KeyError, tomllib.TOMLDecodeError):
+        pass
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("acrobike")
+    except PackageNotFoundError:
         return "0"
 
 

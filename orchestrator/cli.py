@@ -19,10 +19,18 @@ def _fmu_dir(args) -> Path:
 
 
 def _require_fmus(fmu_dir: Path) -> None:
+    """Current FMUs in fmu_dir: an installed package builds its default folder when needed (a checkout
+    leaves that to `make` or `acrobike build-fmus`); otherwise stale FMUs are a UsageError."""
     import fmus
+    from fmus.build import CHECKOUT
 
-    if fmus.is_stale(fmu_dir):
-        raise UsageError(f"the FMUs in {fmu_dir} are missing or older than the sources; run `acrobike build-fmus`")
+    if not fmus.is_stale(fmu_dir):
+        return
+    if not CHECKOUT and fmu_dir == fmus.DEFAULT_OUT:
+        print(f"acrobike: building the FMUs into {fmu_dir}", file=sys.stderr)
+        fmus.build_all(fmu_dir)
+        return
+    raise UsageError(f"the FMUs in {fmu_dir} are missing or older than the sources; run `acrobike build-fmus`")
 
 
 def _progress_bar(show: bool):

@@ -9,8 +9,23 @@ import numpy as np
 
 
 def plot_trace(rows: np.ndarray, path: Path, title: str = "") -> Path:
-    """Stacked panels sharing the time axis: the angles, and the torques, the mode and the motor's current
-    and voltage where the trace has them."""
+    """Plot a trace: stacked panels sharing the time axis.
+
+    Parameters
+    ----------
+    rows : numpy.ndarray
+        ``simulate``'s or ``read_result``'s rows. The angles are drawn always; the torques, the mode
+        and the drive's current and voltage where the rows have them.
+    path : Path
+        The image to write (PNG, or any format matplotlib knows by the suffix).
+    title : str
+        The figure's title, wrapped to fit.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     import matplotlib
 
     matplotlib.use("Agg")

@@ -18,7 +18,22 @@ def columns(rows: np.ndarray, with_motor: bool) -> list[str]:
 
 
 def write_csv(path: Path, rows: np.ndarray, with_motor: bool) -> Path:
-    """Write the recorded rows; integer columns as integers, the rest with 12 significant digits."""
+    """Write recorded rows as CSV (atomically): integers as integers, the rest to 12 significant digits.
+
+    Parameters
+    ----------
+    path : Path
+        The file to write.
+    rows : numpy.ndarray
+        ``simulate``'s rows.
+    with_motor : bool
+        Keep the drive's columns (i_a, v_a); false for the ideal-actuator system.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     return write_table(path, rows, columns(rows, with_motor))
 
 
@@ -62,9 +77,25 @@ def read_csv(path: Path) -> np.ndarray:
 
 
 def read_result(path: Path) -> np.ndarray:
-    """A trace of ours, or a result CSV of another FMI tool (fmpy's ``write_csv``, quoted names,
-    ``name [unit]`` headers), with the FMUs' variable names: angles in radians get their ``*_deg``
-    columns. ValueError if it has no time column or no bicycle and pendulum angles."""
+    """Read a trace back: one of ours, or a result CSV of another FMI tool.
+
+    Parameters
+    ----------
+    path : Path
+        ``acrobike run``'s CSV, or fmpy's ``write_csv`` / libcosim output with the FMUs' variable names
+        (quoted names and ``name [unit]`` headers are fine).
+
+    Returns
+    -------
+    numpy.ndarray
+        A structured array with the file's columns. Angles given in radians (theta_b, theta_p) also
+        get their ``*_deg`` columns.
+
+    Raises
+    ------
+    ValueError
+        No such file, no time column, or no bicycle and pendulum angles.
+    """
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"no such file: {path}")

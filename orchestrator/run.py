@@ -7,21 +7,39 @@ from pathlib import Path
 
 import numpy as np
 
+from fmus.build import DEFAULT_OUT as DEFAULT_FMU_DIR
+
 from .direct import simulate_direct
 from .master import co_simulate
 from .scenario import Scenario
 from .ssp import make_ssp
 
-PROJECT_ROOT = Path(__file__).resolve().parents[1]
-DEFAULT_FMU_DIR = PROJECT_ROOT / "build" / "fmus"
-
 
 def simulate(scenario: Scenario, direct: bool = False, fmu_dir: Path = DEFAULT_FMU_DIR, progress=None,
              stop=None) -> np.ndarray:
-    """Rows of RECORD_DTYPE for the scenario: in-process (direct) or through the FMUs and the master.
+    """Run a scenario, in-process or through the FMUs and the master.
 
-    ``stop``: called at each output instant; when it returns true the run ends with
-    orchestrator.interrupt.Interrupted (the FMUs freed).
+    Parameters
+    ----------
+    scenario : Scenario
+        From ``load_scenario``, changed with ``Scenario.with_set``.
+    direct : bool
+        True: the same models in-process (``direct.simulate_direct``), no FMI. False: the scenario's
+        SSP system of the three FMUs in ``fmu_dir``, stepped by ``master.co_simulate``.
+    fmu_dir : Path
+        Current FMUs (``acrobike build-fmus``); build/fmus in a checkout, the user's cache installed.
+    progress : callable, optional
+        Called with the fraction done (0..1) as the run goes.
+    stop : callable, optional
+        Called at each output instant; when it returns true the run ends with
+        ``orchestrator.interrupt.Interrupted`` (the FMUs freed).
+
+    Returns
+    -------
+    numpy.ndarray
+        One row per output instant, fields of ``direct.RECORD_DTYPE``: time [s], theta_b_deg,
+        theta_p_deg [deg], omega_b, omega_p [rad/s], tau, tau_ref, tau_d [N m], mode, the limit flags,
+        i_a [A] and v_a [V].
     """
     if direct:
         return simulate_direct(scenario.to_setup(), progress, stop)

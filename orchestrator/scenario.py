@@ -56,9 +56,28 @@ class Scenario:
         return SYSTEMS[self.system]
 
     def with_set(self, assignments: list[str], check: bool = True) -> "Scenario":
-        """A copy with ``instance.name=value`` assignments applied (SI, or *_deg for angles);
-        ``disturbance.magnitude``, ``.start`` and ``.duration`` set the push. ``check``: run ``check`` on
-        the result; without it, ``to_setup`` and ``direct.build`` still refuse bad values."""
+        """A copy with parameter assignments applied.
+
+        Parameters
+        ----------
+        assignments : list of str
+            ``instance.name=value`` (``plant.m_p=5.5``, ``controller.alpha_deg=100``): SI units, or
+            degrees for ``*_deg`` names; ``disturbance.magnitude``, ``.start`` and ``.duration`` set the
+            push (N m, s).
+        check : bool
+            Check the result at once (as ``check``); without it, ``to_setup`` and ``direct.build``
+            still refuse bad values.
+
+        Returns
+        -------
+        Scenario
+            The changed copy; this scenario is left as it is.
+
+        Raises
+        ------
+        ValueError
+            An unknown name, a value of the wrong type or outside its bounds.
+        """
         new = copy.deepcopy(self)
         for text in assignments:
             if "=" not in text or "." not in text.split("=", 1)[0]:
@@ -121,11 +140,28 @@ def disturbance_field(name: str) -> str:
 
 
 def scenario_names() -> list[str]:
+    """The names of the shipped scenarios (``acrobike list``), sorted."""
     return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
 
 
 def load_scenario(name_or_path: str) -> Scenario:
-    """Read a scenario by name (from orchestrator/scenarios) or by path; errors are ValueError."""
+    """Read a scenario.
+
+    Parameters
+    ----------
+    name_or_path : str
+        A shipped scenario's name (``"fig4_04_1khz"``, see ``scenario_names``) or a TOML file's path.
+
+    Returns
+    -------
+    Scenario
+        Its parameters per instance (SI), rates, stop time, push and regression data.
+
+    Raises
+    ------
+    ValueError
+        No such scenario, or a file that is not a valid scenario.
+    """
     path = Path(name_or_path)
     if not path.suffix:
         path = SCENARIO_DIR / f"{name_or_path}.toml"

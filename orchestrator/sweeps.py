@@ -70,7 +70,20 @@ def time_to_balance(rows: np.ndarray) -> float:
 
 
 def evaluate(rows: np.ndarray) -> dict[str, float]:
-    """The result of one run: balanced (0/1), time_to_balance, peak |τ|, peak |i_a|, the final angles, error 0."""
+    """The numbers of one run, as the sweeps record them.
+
+    Parameters
+    ----------
+    rows : numpy.ndarray
+        ``simulate``'s rows.
+
+    Returns
+    -------
+    dict
+        balanced (1 when both angles stay within 0.05° and both rates within 0.01 rad/s over the last
+        0.5 s), time_to_balance [s] (NaN if it does not), peak_tau [N m], peak_i_a [A], the final
+        angles [deg], error (0).
+    """
     t = time_to_balance(rows)
     return {"balanced": int(not math.isnan(t) and t <= rows["time"][-1] - BALANCE_WINDOW + 1e-9),
             "time_to_balance": t, "peak_tau": float(np.abs(rows["tau"]).max()),
@@ -192,10 +205,23 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
 
 # ----- region of attraction ---------------------------------------------------------------------
 def roa_map(scenario: Scenario, theta_b_deg, theta_p_deg, omega_b=(0.0,), omega_p=(0.0,), **run) -> np.ndarray:
-    """Balanced or not from every start of the grid (θb, θp in degrees, rates in rad/s).
+    """Region of attraction: balanced or not from every start of a grid (``acrobike roa``).
 
-    Returns a structured array: the four start values, then the fields of ``evaluate``.
-    ``run``: client, scheduler, workers, progress, engine (see ``run_points``).
+    Parameters
+    ----------
+    scenario : Scenario
+        The base scenario; each run starts at rest unless the rates are given.
+    theta_b_deg, theta_p_deg : sequence of float
+        The start angles [deg].
+    omega_b, omega_p : sequence of float
+        The start rates [rad/s].
+    **run
+        client, scheduler, workers, progress, engine (see ``run_points``).
+
+    Returns
+    -------
+    numpy.ndarray
+        A structured array, one row per start: the four start values, then ``evaluate``'s fields.
     """
     grid = [(tb, tp, wb, wp) for tb in theta_b_deg for tp in theta_p_deg for wb in omega_b for wp in omega_p]
     points = [tuple(f"{key}={float(v)!r}" for (_, key), v in zip(ROA_AXES, start, strict=True)) for start in grid]
@@ -222,10 +248,27 @@ def scenario_value(scenario: Scenario, name: str) -> float:
 
 def sweep(scenario: Scenario, vary: dict[str, Sequence[float]] | None = None, monte_carlo: int = 0,
           spread: dict[str, float] | None = None, seed: int = 0, **run) -> np.ndarray:
-    """A grid over ``vary`` (name → values), each grid point repeated ``monte_carlo`` times (0: once) with
-    every name in ``spread`` (name → percent) drawn uniformly within ±percent of the scenario's value.
+    """Parameter sweep and Monte Carlo on Dask (``acrobike sweep``).
 
-    Returns a structured array: the varied and drawn values, then the fields of ``evaluate``.
+    Parameters
+    ----------
+    scenario : Scenario
+        The base scenario.
+    vary : dict, optional
+        ``--set`` name → values: the grid (all combinations).
+    monte_carlo : int
+        Draws per grid point (0: each point once).
+    spread : dict, optional
+        ``--set`` name → percent: each draw takes it uniformly within ±percent of the scenario's value.
+    seed : int
+        Seed of the draws.
+    **run
+        client, scheduler, workers, progress, engine (see ``run_points``).
+
+    Returns
+    -------
+    numpy.ndarray
+        A structured array, one row per run: the varied and drawn values, then ``evaluate``'s fields.
     """
     vary, spread = dict(vary or {}), dict(spread or {})
     if spread and not monte_carlo:
