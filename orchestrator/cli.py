@@ -92,6 +92,40 @@ def _cmd_run(args) -> int:
     if args.plot:
         png = plot_trace(rows, out / f"{stem}.png", f"{scenario.name}: {scenario.title}")
         print(f"plot: {png}")
+    if args.animate:
+        from .animation import animate, default_suffix
+
+        movie = animate(rows, out / f"{stem}{default_suffix()}", scenario.to_setup().plant, scenario.name)
+        print(f"animation: {movie}")
+    return 0
+
+
+def _sidecar_plant(csv: Path):
+    """The plant of the run that wrote csv, from its NAME.json beside it; None if there is none to use."""
+    import json
+
+    from .scenario import load_scenario
+
+    sidecar = csv.with_suffix(".json")
+    try:
+        info = json.loads(sidecar.read_text(encoding="utf-8"))
+        return load_scenario(info["scenario"]).with_set(list(info.get("set", []))).to_setup().plant
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def _cmd_animate(args) -> int:
+    from .animation import animate, default_suffix
+    from .recording import read_result
+
+    csv = Path(args.csv)
+    rows = read_result(csv)
+    plant = _sidecar_plant(csv)
+    if plant is None:
+        print(f"acrobike: no usable {csv.with_suffix('.json').name} beside the trace: drawn with Table 2.1's "
+              "geometry and stops", file=sys.stderr)
+    movie = animate(rows, Path(args.out) if args.out else csv.with_suffix(default_suffix()), plant, csv.stem)
+    print(f"animation: {movie}")
     return 0
 
 
@@ -204,6 +238,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="a name from `acrobike list`, or a path to a .toml file")
     p.add_argument("--out", default="results", help="output folder (default: results)")
     p.add_argument("--plot", action="store_true", help="also write a PNG plot")
+    p.add_argument("--animate", action="store_true", help="also write an animation: NAME.gif, or NAME.mp4 when "
+                                                          "ffmpeg is present")
     p.add_argument("--set", action="append", metavar="NAME=VALUE",
                    help="instance.name=value: SI, or name_deg for an angle; true/false for a Boolean; "
                         "disturbance.magnitude, .start, .duration set the push")
@@ -218,6 +254,11 @@ def build_parser() -> argparse.ArgumentParser:
                                     "FMUs' variable names (angles in rad)")
     p.add_argument("csv")
     p.set_defaults(func=_cmd_plot)
+    p = sub.add_parser("animate", help="animate a CSV trace (bicycle, pendulum, stops, torque, mode) as a GIF, "
+                                       "or an MP4 when ffmpeg is present")
+    p.add_argument("csv")
+    p.add_argument("--out", help="the file, .gif or .mp4 (default: beside the CSV)")
+    p.set_defaults(func=_cmd_animate)
     p = sub.add_parser("build-fmus", help="build the three FMUs")
     p.add_argument("--out", help="output folder (default: build/fmus)")
     p.set_defaults(func=_cmd_build_fmus)

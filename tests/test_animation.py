@@ -1,0 +1,79 @@
+"""Animations of traces: frames in real time, the drawing where the angles put it, the CLI's two ways."""
+
+from __future__ import annotations
+
+import shutil
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from orchestrator.animation import animate
+from orchestrator.cli import _sidecar_plant, main
+from plant import PlantParams
+
+DTYPE = [("time", "f8"), ("theta_b_deg", "f8"), ("theta_p_deg", "f8"), ("tau", "f8"), ("mode", "i4")]
+
+
+def _trace(theta_b_deg, theta_p_deg, duration=1.0, step=1e-3):
+    t = np.arange(0.0, duration + step / 2, step)
+    rows = np.zeros(len(t), dtype=DTYPE)
+    rows["time"], rows["theta_b_deg"], rows["theta_p_deg"] = t, theta_b_deg, theta_p_deg
+    rows["tau"], rows["mode"] = np.sin(t), 1
+    return rows
+
+
+def _colour_centre(image: Image.Image, rgb, tol=40):
+    """Mean (x, y) in pixels of the pixels near the colour rgb, y up."""
+    a = np.asarray(image.convert("RGB")).astype(int)
+    near = np.all(np.abs(a - np.array(rgb)) < tol, axis=-1)
+    ys, xs = np.nonzero(near)
+    assert xs.size > 20, "colour not drawn"
+    return xs.mean(), a.shape[0] - ys.mean()
+
+
+def test_one_frame_per_25th_of_a_second_of_the_trace(tmp_path):
+    out = animate(_trace(0.0, 0.0, duration=2.0), tmp_path / "a.gif")
+    with Image.open(out) as im:
+        assert im.n_frames == 51 and im.info["duration"] == 40
+
+
+def test_the_frame_and_the_pendulum_are_where_the_angles_put_them(tmp_path):
+    blue, orange = (31, 119, 180), (255, 127, 14)   # frame, pendulum
+    centres = {}
+    for tb, tp in ((0.0, 0.0), (25.0, 0.0), (-25.0, 0.0), (0.0, 90.0)):
+        with Image.open(animate(_trace(tb, tp, duration=0.04), tmp_path / f"{tb}_{tp}.gif")) as im:
+            centres[tb, tp] = (_colour_centre(im, blue), _colour_centre(im, orange))
+    (fx0, _), (px0, py0) = centres[0.0, 0.0]
+    assert centres[25.0, 0.0][0][0] > fx0 + 10 and centres[-25.0, 0.0][0][0] < fx0 - 10   # the frame leans
+    assert centres[25.0, 0.0][0][0] - fx0 == pytest.approx(fx0 - centres[-25.0, 0.0][0][0], abs=2)
+    (_, _), (px90, py90) = centres[0.0, 90.0]
+    assert px90 > px0 + 10 and py90 < py0 - 5    # the pendulum turned 90° relative to an upright frame
+
+
+def test_bad_requests_are_refused(tmp_path):
+    with pytest.raises(ValueError, match=".gif or an .mp4"):
+        animate(_trace(0, 0), tmp_path / "a.avi")
+    with pytest.raises(ValueError, match="needs time"):
+        animate(np.zeros(3, dtype=[("time", "f8")]), tmp_path / "a.gif")
+    if not shutil.which("ffmpeg"):
+        with pytest.raises(ValueError, match="ffmpeg"):
+            animate(_trace(0, 0), tmp_path / "a.mp4")
+    assert not list(tmp_path.iterdir()), "nothing is left behind"
+
+
+def test_run_animate_and_animate_a_result(tmp_path, capsys):
+    out = tmp_path / "res"
+    assert main(["run", "fig4_04_1khz", "--direct", "--quiet", "--stop-time", "0.3", "--set", "plant.l=0.9",
+                 "--out", str(out), "--animate"]) == 0
+    suffix = ".mp4" if shutil.which("ffmpeg") else ".gif"
+    assert (out / f"fig4_04_1khz{suffix}").stat().st_size > 1000
+    assert _sidecar_plant(out / "fig4_04_1khz.csv").l == 0.9      # animate reads the run's geometry back
+    assert main(["animate", str(out / "fig4_04_1khz.csv"), "--out", str(tmp_path / "again.gif")]) == 0
+    assert (tmp_path / "again.gif").is_file()
+    # a trace of another tool without a sidecar: drawn with Table 2.1, said on stderr
+    (tmp_path / "other.csv").write_text("time,theta_b,theta_p\n0,0.1,0.2\n0.1,0.1,0.3\n")
+    capsys.readouterr()
+    assert main(["animate", str(tmp_path / "other.csv")]) == 0
+    assert "Table 2.1" in capsys.readouterr().err and _sidecar_plant(tmp_path / "other.csv") is None
+    assert PlantParams().l == 0.72
