@@ -79,7 +79,9 @@ def _cmd_run(args) -> int:
     update, close = _progress_bar((sys.stderr.isatty() or args.progress) and not args.quiet)
     with StopOnSigint() as stop:
         try:
-            rows = simulate(scenario, direct=args.direct, fmu_dir=_fmu_dir(args), progress=update, stop=stop)
+            ssp = None if args.direct else Path(args.out) / f"{stem}.ssp"
+            rows = simulate(scenario, direct=args.direct, fmu_dir=_fmu_dir(args), progress=update, stop=stop,
+                            ssp=ssp)
         finally:
             close()
         out = Path(args.out)
@@ -88,7 +90,7 @@ def _cmd_run(args) -> int:
         sidecar = write_sidecar(out / f"{stem}.json", describe(scenario, args.set or [], args.direct,
                                                                 None if args.direct else _fmu_dir(args)))
     print(summarize(rows, with_motor))
-    print(f"trace: {csv}, {sidecar.name}")
+    print(f"trace: {csv}, {sidecar.name}" + ("" if ssp is None else f", system: {ssp.name}"))
     if args.plot:
         png = plot_trace(rows, out / f"{stem}.png", f"{scenario.name}: {scenario.title}")
         print(f"plot: {png}")

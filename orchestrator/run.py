@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -16,7 +17,7 @@ from .ssp import make_ssp
 
 
 def simulate(scenario: Scenario, direct: bool = False, fmu_dir: Path = DEFAULT_FMU_DIR, progress=None,
-             stop=None) -> np.ndarray:
+             stop=None, ssp: Path | None = None) -> np.ndarray:
     """Run a scenario, in-process or through the FMUs and the master.
 
     Parameters
@@ -33,6 +34,10 @@ def simulate(scenario: Scenario, direct: bool = False, fmu_dir: Path = DEFAULT_F
     stop : callable, optional
         Called at each output instant; when it returns true the run ends with
         ``orchestrator.interrupt.Interrupted`` (the FMUs freed).
+    ssp : Path, optional
+        Through the FMUs: where to keep the run's system (.ssp: the SSD with the scenario's
+        ParameterBindings and step sizes, and the three FMUs), which libcosim also runs; written only
+        when the run goes to its end. None: a temporary file.
 
     Returns
     -------
@@ -44,5 +49,9 @@ def simulate(scenario: Scenario, direct: bool = False, fmu_dir: Path = DEFAULT_F
     if direct:
         return simulate_direct(scenario.to_setup(), progress, stop)
     with tempfile.TemporaryDirectory(prefix="acrobike-") as tmp:
-        ssp = make_ssp(scenario, fmu_dir, Path(tmp) / f"{scenario.name}.ssp")
-        return co_simulate(ssp, scenario.stop_time, scenario.rates.output, scenario.disturbance, progress, stop)
+        system = make_ssp(scenario, fmu_dir, Path(tmp) / f"{scenario.name}.ssp")
+        rows = co_simulate(system, scenario.stop_time, scenario.rates.output, scenario.disturbance, progress, stop)
+        if ssp is not None:   # kept only when the run went to its end
+            Path(ssp).parent.mkdir(parents=True, exist_ok=True)
+            shutil.move(system, ssp)
+        return rows

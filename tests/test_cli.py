@@ -175,6 +175,16 @@ def test_each_run_says_what_produced_it_and_tags_keep_runs_apart(tmp_path, fmu_d
     fmus = json.loads((tmp_path / "default.json").read_text())["fmus"]
     assert fmus == {name: read_model_description(str(fmu_dir / f"{name}.fmu")).guid
                     for name in ("Supervisor", "DCMotorDrive", "BicycleAcrobot")}
+    # the system the run used is kept beside it: the SSD with the scenario's bindings, and the same FMUs
+    import zipfile
+
+    with zipfile.ZipFile(tmp_path / "default.ssp") as ssp:
+        names = ssp.namelist()
+        assert "SystemStructure.ssd" in names and b"ParameterBindings" in ssp.read("SystemStructure.ssd")
+        for name, guid in fmus.items():
+            (member,) = [n for n in names if n.endswith(f"{name}.fmu")]
+            assert ssp.read(member) == (fmu_dir / f"{name}.fmu").read_bytes()
+    assert not (tmp_path / "fig4_04-a.ssp").exists(), "a direct run has no system"
     refused = acrobike("run", "fig4_04", "--direct", "--tag", "a/b")
     assert refused.returncode == 2 and "--tag takes letters" in refused.stderr
 
