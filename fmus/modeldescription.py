@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import math
 import uuid
 import xml.etree.ElementTree as ET
 import zipfile
@@ -42,6 +43,8 @@ UNITS = {
 }
 
 #: Real types declared in TypeDefinitions: unit -> (type name, quantity).
+#: unit -> (display unit, factor): how tools show the value (FMI 2.0 DisplayUnit, value_display = factor·value)
+DISPLAY_UNITS = {"rad": ("deg", 180.0 / math.pi), "rad/s": ("deg/s", 180.0 / math.pi)}
 DECLARED_TYPES = {
     "rad": ("Angle", "Angle"),
     "rad/s": ("AngularVelocity", "AngularVelocity"),
@@ -110,6 +113,8 @@ def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
                 used_types[tname] = (quantity, unit)
                 el.set("declaredType", tname)
             el.set("unit", unit)
+            if unit in DISPLAY_UNITS:
+                el.set("displayUnit", DISPLAY_UNITS[unit][0])
             for key in ("min", "max"):
                 if key in v:
                     el.set(key, xml_double(v[key]))
@@ -136,11 +141,16 @@ def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
         if factor != 1.0:
             attrs["factor"] = repr(factor)
         ET.SubElement(ue, "BaseUnit", attrs)
+        if u in DISPLAY_UNITS:
+            name, factor = DISPLAY_UNITS[u]
+            ET.SubElement(ue, "DisplayUnit", name=name, factor=repr(factor))
     td = ET.Element("TypeDefinitions")
     for tname in sorted(used_types):
         quantity, unit = used_types[tname]
         st = ET.SubElement(td, "SimpleType", name=tname)
-        ET.SubElement(st, "Real", quantity=quantity, unit=unit)
+        real = ET.SubElement(st, "Real", quantity=quantity, unit=unit)
+        if unit in DISPLAY_UNITS:
+            real.set("displayUnit", DISPLAY_UNITS[unit][0])
     de = ET.Element("DefaultExperiment", {k: repr(float(v)) for k, v in spec.default_experiment.items()})
 
     ms = ET.Element("ModelStructure")

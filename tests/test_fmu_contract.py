@@ -225,3 +225,19 @@ def test_a_wrong_guid_is_refused_at_instantiation(fmu_paths, tmp_path):
     with pytest.raises(Exception, match="Failed to instantiate"):
         f.instantiate(callbacks=make_callbacks(log))
     assert "GUID {00000000-0000-0000-0000-000000000001} does not match this FMU's" in log[-1][3]
+
+
+# ----- display units: angles shown in degrees ------------------------------------------------
+@pytest.mark.parametrize("name", ["BicycleAcrobot", "DCMotorDrive", "Supervisor"])
+def test_angles_and_rates_carry_degrees_as_their_display_unit(fmu_paths, name):
+    from fmpy import read_model_description
+
+    md = read_model_description(str(fmu_paths[name]))
+    units = {u.name: {d.name: d.factor for d in u.displayUnits} for u in md.unitDefinitions}
+    shown = {"rad": "deg", "rad/s": "deg/s"}
+    angular = [v for v in md.modelVariables if (v.unit or (v.declaredType and v.declaredType.unit)) in shown]
+    assert angular, "every FMU has an angle or a rate"
+    for v in angular:
+        unit = v.unit or v.declaredType.unit
+        assert v.displayUnit == shown[unit], v.name
+        assert units[unit] == {shown[unit]: pytest.approx(180.0 / math.pi, rel=1e-15)}
