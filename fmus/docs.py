@@ -110,6 +110,28 @@ h = t(k+1) − t(k) with t(k) = k·ns/10⁹; the results agree with fmpy to roun
 when fmpy is stepped with the same times). Per-FMU step sizes need an SSP file with
 `osp:StepSizeHint`.
 
+**fmpy's `simulate_ssp`** on the `.ssp` that `acrobike run` leaves does not reproduce the run, for
+three reasons of fmpy 0.3.x:
+- It ignores the file's ParameterBindings. `orchestrator.ssp.fmpy_parameter_set(path)` turns them
+  into the `parameter_set=` it does apply.
+- It sets a Boolean to `value != 0.0`, so an SSV `"false"` becomes true; the helper's values are
+  Python bools.
+- It steps every FMU at one step size, Jacobi fashion, from connectors that start at 0. The
+  controller therefore sees a zero state in the first step, and the plant always gets the torque of
+  the step before. Our master steps Gauss–Seidel in signal-flow order.
+
+With the helper, simulate_ssp on `fig4_04_1khz` starts from the scenario's state and follows the
+master within 0.02° over the first 10 ms. Then it drifts off and falls to −30° by 0.5 s, where the
+master balances.
+- The Jacobi delay alone does not explain this. Our own loop with the same one-step delay and a
+  zero first sample still balances.
+- Fed the torque sequence that simulate_ssp recorded, our plant moves differently from the plant
+  inside simulate_ssp from the first steps.
+- The cause is not found yet.
+
+libcosim runs the same file with its bindings and stays within 0.3° of the master
+(`tests/test_libcosim_ssp.py`).
+
 **Non-Python hosts** (C, Java, OMSimulator, …): the FMU binary is not linked against libpython,
 and an interpreter it starts does not know the virtual environment. Run the host with the two
 lines that

@@ -108,3 +108,33 @@ def read_system(path: Path) -> SystemFile:
         components.append(Component(element.name, element.source, hints[element.name], params))
     connections = [(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections]
     return SystemFile(Path(path), components, connections)
+
+
+def fmpy_parameter_set(path: Path):
+    """The .ssp's ParameterBindings as the ``parameter_set`` that ``fmpy.ssp.simulation.simulate_ssp`` applies.
+
+    simulate_ssp (fmpy 0.3.x) reads the bindings but never sets them; it sets only a ``parameter_set``
+    argument with names ``component.variable``. It sets a Boolean to ``value != 0.0``, so the SSV
+    literal "false" would become true; the values here are Python bools, which it converts right.
+
+    Parameters
+    ----------
+    path : Path
+        An .ssp written by ``make_ssp`` (``acrobike run`` leaves one beside its trace).
+
+    Returns
+    -------
+    fmpy.ssp.ssd.ParameterSet
+    """
+    from fmpy.ssp.ssd import Parameter, ParameterSet
+
+    out = []
+    for component in read_ssd(str(path)).system.elements:
+        for binding in component.parameterBindings:
+            for pset in binding.parameterValues:
+                for p in pset.parameters:
+                    value = p.value
+                    if p.type == "Boolean" and isinstance(value, str):
+                        value = value.strip().lower() in ("true", "1")
+                    out.append(Parameter(name=f"{component.name}.{p.name}", type=p.type, value=value))
+    return ParameterSet(name=Path(path).stem, parameters=out)

@@ -40,3 +40,28 @@ def test_libcosim_runs_our_system_file(name, fmu_dir, tmp_path):
                     abs(math.degrees(theta_p) - rows["theta_p_deg"][j]))
     assert worst < 0.3
     assert math.degrees(theta_b) == pytest.approx(rows["theta_b_deg"][-1], abs=0.01)
+
+
+def test_fmpy_simulate_ssp_applies_our_bindings_through_the_helper(fmu_dir, tmp_path):
+    """fmpy's simulate_ssp ignores ParameterBindings and reads SSV "false" as true; with
+    ``fmpy_parameter_set`` it starts from the scenario's state and follows the master within 0.02° over 10 ms
+    (what it does after that is fmpy's, docs/fmus.md)."""
+    import numpy as np
+    from fmpy.ssp.simulation import simulate_ssp
+
+    from orchestrator.ssp import fmpy_parameter_set
+
+    scenario = load_scenario("fig4_04_1khz")
+    scenario.stop_time = 0.02
+    ssp = make_ssp(scenario, fmu_dir, tmp_path / "fig4_04_1khz.ssp")
+    pset = fmpy_parameter_set(ssp)
+    values = {p.name: p.value for p in pset.parameters}
+    assert values["controller.limit_torque"] is False and values["controller.balance"] is True
+    assert float(values["plant.theta_b0"]) == pytest.approx(math.radians(-0.6))
+    without = simulate_ssp(str(ssp), stop_time=0.01, step_size=1e-3)
+    assert without["plant.theta_b"][0] == pytest.approx(0.0, abs=1e-9), "fmpy ignores the bindings"
+    rows = simulate(scenario, fmu_dir=fmu_dir)
+    fmpy_rows = simulate_ssp(str(ssp), stop_time=0.01, step_size=1e-3, parameter_set=pset)
+    # fmpy's row k holds the values after the step from t_k, so it compares with the master's row k + 1
+    gap = np.abs(np.degrees(fmpy_rows["plant.theta_b"][:10]) - rows["theta_b_deg"][1:11])
+    assert gap[0] < 0.001 and gap.max() < 0.02
