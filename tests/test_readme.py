@@ -28,3 +28,4 @@ def test_readme_example_runs(index, tmp_path):
     assert done.stdout.strip(), "the example prints its result"
     if "plot_trace(" in BLOCKS[index]:
         assert (tmp_path / "lqr.png").stat().st_size > 10_000 and (tmp_path / "lqr.csv").is_file()
+        assert (tmp_path / "lqr.gif").stat().st_size > 10_000
