@@ -232,7 +232,8 @@ def _cmd_report(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="acrobike", description=__doc__)
-    parser.add_argument("--fmu-dir", help="where the FMUs are (default: build/fmus of the project)")
+    parser.add_argument("--fmu-dir", help="where the FMUs are (default: build/fmus of a checkout; installed, "
+                                          "~/.cache/acrobike/fmus, built on first use)")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("list", help="list the scenarios")
     p.set_defaults(func=_cmd_list)
@@ -262,7 +263,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="the file, .gif or .mp4 (default: beside the CSV)")
     p.set_defaults(func=_cmd_animate)
     p = sub.add_parser("build-fmus", help="build the three FMUs")
-    p.add_argument("--out", help="output folder (default: build/fmus)")
+    p.add_argument("--out", help="output folder (default: the --fmu-dir default)")
     p.set_defaults(func=_cmd_build_fmus)
     p = sub.add_parser("validate", help="validate the built FMUs with fmpy")
     p.set_defaults(func=_cmd_validate)
