@@ -319,7 +319,9 @@ def main(argv: list[str] | None = None) -> int:
     from .master import CoSimulationError
 
     try:
-        return args.func(args)
+        code = args.func(args)
+        sys.stdout.flush()   # a closed pipe shows here, inside the try, not at exit
+        return code
     except (UsageError, ValueError) as exc:
         print(f"acrobike: error: {exc}", file=sys.stderr)
         return 2
@@ -332,6 +334,12 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("acrobike: interrupted (Ctrl-C); no trace was written", file=sys.stderr)
         return 130
+    except BrokenPipeError:
+        # the reader of stdout went away (`acrobike list | head -1`): stop quietly, as other tools do
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":

@@ -198,3 +198,13 @@ def test_the_progress_bar_is_tqdms_and_only_where_asked_for(tmp_path):
     assert all(r.returncode == 0 for r in (piped, forced, quiet)), forced.stderr
     assert piped.stderr == "" and quiet.stderr == "", "quiet when stderr is not a terminal, and with --quiet"
     assert "100/100 %" in forced.stderr and "<00:00]" in forced.stderr, forced.stderr[-300:]
+
+
+def test_a_reader_that_goes_away_gives_no_traceback():
+    # `acrobike list | head -1`, made certain: the pipe is closed before the command writes to it
+    child = subprocess.Popen([sys.executable, "-m", "orchestrator", "list"], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    child.stdout.close()
+    err = child.stderr.read()
+    assert child.wait(timeout=60) == 141
+    assert "Traceback" not in err and "BrokenPipe" not in err, err
