@@ -48,6 +48,7 @@ import numpy as np
 
 from plant import Acrobot
 
+from .laws import state_feedback
 from .lqr import design_lqr
 from .params import ControllerParams
 
@@ -152,6 +153,7 @@ class LearnedThrow:
         self.prior = constants(model)
         self.lim_b = model.params.theta_b_lim
         self.lim_p = model.params.theta_p_lim
+        self.prior_K = self._design(self.prior)
         self.reset()
 
     def reset(self) -> None:
@@ -166,8 +168,7 @@ class LearnedThrow:
         self.p0 = 0.0
         self.prev_omega_b = 0.0
         self.attempts = 0
-        self.pi = self.prior
-        self.K = self._design(self.pi)
+        self.pi, self.K = self.prior, self.prior_K
         self.normal = [0.0] * (N_CONSTANTS * N_CONSTANTS)   # Σ φφᵀ, row-major
         self.rhs = [0.0] * N_CONSTANTS                      # Σ φ2·τ
         self.prev_x = None
@@ -250,8 +251,6 @@ class LearnedThrow:
             self._identify()
         if self.phase == PREPARE and self.attempts == 0 and abs(tb) <= c.roa_b and abs(tp) <= c.roa_p:
             self.phase = BALANCE                 # starts upright (Eq. 4.18's region)
-        if self.phase == BALANCE:
-            return -(self.K[0] * tb + self.K[1] * tp + self.K[2] * wb + self.K[3] * wp)
         u = 0.0
         if self.phase == PREPARE:
             if self.on_stop(x) or self.side == 0.0:
@@ -279,7 +278,7 @@ class LearnedThrow:
         if self.phase == FLIGHT:
             u = self._flight(x)
         if self.phase == BALANCE:
-            return -(self.K[0] * tb + self.K[1] * tp + self.K[2] * wb + self.K[3] * wp)
+            return state_feedback(self.K, x)
         return pfl_torque(self.pi, x, u)
 
     def _flight(self, x) -> float:
