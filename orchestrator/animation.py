@@ -18,6 +18,8 @@ import numpy as np
 from controller import MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2
 from plant import PlantParams
 
+from .recording import write_atomically
+
 MODE_NAMES = {0: "", MODE_SWING_UP_1: "swing-up", MODE_SWING_UP_2: "swing-up, law 2", MODE_BALANCE: "balance (LQR)"}
 #: frames per second of the animation
 FPS = 25
@@ -139,15 +141,14 @@ def animate(rows: np.ndarray, path: Path, params: PlantParams | None = None, tit
         return frame_line, rod_line, bob, *stop_lines, clock, mode_text, bar
 
     frames = _frames(time, fps)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    partial = path.with_name(path.stem + ".partial" + path.suffix)
-    try:
+
+    def write(tmp: Path) -> None:
         if path.suffix == ".gif":
-            _write_gif(fig, draw, frames, fps, partial)
+            _write_gif(fig, draw, frames, fps, tmp)
         else:
-            FuncAnimation(fig, draw, frames=frames, blit=False).save(partial, writer=FFMpegWriter(fps=fps))
-        partial.replace(path)
+            FuncAnimation(fig, draw, frames=frames, blit=False).save(tmp, writer=FFMpegWriter(fps=fps))
+
+    try:
+        return write_atomically(path, write)
     finally:
         plt.close(fig)
-        partial.unlink(missing_ok=True)
-    return path

@@ -50,10 +50,11 @@ def write_table(path: Path, table: np.ndarray, names: list[str], digits: int = 1
 
 
 def write_atomically(path: Path, write: Callable[[Path], object]) -> Path:
-    """``write`` a temporary file beside ``path``, then rename it: ``path`` is the old file or the whole new one."""
+    """``write`` a temporary file beside ``path``, then rename it: ``path`` is the old file or the whole new one.
+    The temporary file keeps the suffix, for writers that choose the format by it (Pillow, ffmpeg)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.partial")
+    tmp = path.with_name(f".{path.stem}.partial{path.suffix}")
     try:
         write(tmp)
         os.replace(tmp, path)

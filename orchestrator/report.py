@@ -22,6 +22,7 @@ from typing import Callable
 import numpy as np
 
 from .numbers import label, measure, outcome, outcome_matches
+from .recording import write_atomically
 from .scenario import Scenario, load_scenario, scenario_names
 
 PROJECT_ROOT = Path(__file__).resolve().parents[1]
@@ -489,7 +490,4 @@ def build(halving: bool = True, workers: int | None = None, figures: Path = FIGU
 
 def write(path: Path = REPORT, halving: bool = True, workers: int | None = None, log=sys.stderr) -> Path:
     text = build(halving, workers, path.parent / "figures", log)
-    tmp = path.with_name(f".{path.name}.partial")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
-    return path
+    return write_atomically(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))
