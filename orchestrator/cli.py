@@ -102,27 +102,15 @@ def _cmd_run(args) -> int:
     return 0
 
 
-def _sidecar_plant(csv: Path):
-    """The plant of the run that wrote csv, from its NAME.json beside it; None if there is none to use."""
-    import json
-
-    from .scenario import load_scenario
-
-    sidecar = csv.with_suffix(".json")
-    try:
-        info = json.loads(sidecar.read_text(encoding="utf-8"))
-        return load_scenario(info["scenario"]).with_set(list(info.get("set", []))).to_setup().plant
-    except (OSError, ValueError, KeyError, TypeError):
-        return None
-
-
 def _cmd_animate(args) -> int:
     from .animation import animate, default_suffix
+    from .provenance import sidecar_scenario
     from .recording import read_result
 
     csv = Path(args.csv)
     rows = read_result(csv)
-    plant = _sidecar_plant(csv)
+    scenario = sidecar_scenario(csv)
+    plant = scenario.to_setup().plant if scenario is not None else None
     if plant is None:
         print(f"acrobike: no usable {csv.with_suffix('.json').name} beside the trace: drawn with Table 2.1's "
               "geometry and stops", file=sys.stderr)

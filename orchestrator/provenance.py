@@ -48,6 +48,18 @@ def write_sidecar(path: Path, info: dict) -> Path:
     return write_atomically(path, lambda tmp: tmp.write_text(text))
 
 
+def sidecar_scenario(trace: Path) -> Scenario | None:
+    """The scenario, with its --set applied, of the run that wrote ``trace`` (from NAME.json beside it);
+    None when there is no sidecar, or one that no longer makes a scenario."""
+    from .scenario import load_scenario
+
+    try:
+        info = json.loads(Path(trace).with_suffix(".json").read_text(encoding="utf-8"))
+        return load_scenario(info["scenario"]).with_set(list(info.get("set", [])))
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
 def _version(package: str) -> str | None:
     try:
         return version(package)
@@ -57,8 +69,8 @@ def _version(package: str) -> str | None:
 
 def _git_revision() -> str | None:
     try:
-        done = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True, check=False,
-                              timeout=5)
+        done = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True,
+                              check=False, timeout=5)
     except (OSError, subprocess.TimeoutExpired):
         return None
     return done.stdout.strip() if done.returncode == 0 else None

@@ -9,7 +9,8 @@ import pytest
 from PIL import Image
 
 from orchestrator.animation import animate
-from orchestrator.cli import _sidecar_plant, main
+from orchestrator.cli import main
+from orchestrator.provenance import sidecar_scenario
 from plant import PlantParams
 
 DTYPE = [("time", "f8"), ("theta_b_deg", "f8"), ("theta_p_deg", "f8"), ("tau", "f8"), ("mode", "i4")]
@@ -68,12 +69,12 @@ def test_run_animate_and_animate_a_result(tmp_path, capsys):
                  "--out", str(out), "--animate"]) == 0
     suffix = ".mp4" if shutil.which("ffmpeg") else ".gif"
     assert (out / f"fig4_04_1khz{suffix}").stat().st_size > 1000
-    assert _sidecar_plant(out / "fig4_04_1khz.csv").l == 0.9      # animate reads the run's geometry back
+    assert sidecar_scenario(out / "fig4_04_1khz.csv").to_setup().plant.l == 0.9   # animate reads the geometry back
     assert main(["animate", str(out / "fig4_04_1khz.csv"), "--out", str(tmp_path / "again.gif")]) == 0
     assert (tmp_path / "again.gif").is_file()
     # a trace of another tool without a sidecar: drawn with Table 2.1, said on stderr
     (tmp_path / "other.csv").write_text("time,theta_b,theta_p\n0,0.1,0.2\n0.1,0.1,0.3\n")
     capsys.readouterr()
     assert main(["animate", str(tmp_path / "other.csv")]) == 0
-    assert "Table 2.1" in capsys.readouterr().err and _sidecar_plant(tmp_path / "other.csv") is None
+    assert "Table 2.1" in capsys.readouterr().err and sidecar_scenario(tmp_path / "other.csv") is None
     assert PlantParams().l == 0.72
