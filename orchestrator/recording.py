@@ -63,20 +63,6 @@ def write_atomically(path: Path, write: Callable[[Path], object]) -> Path:
     return path
 
 
-def read_csv(path: Path) -> np.ndarray:
-    """A trace written by write_csv, as a structured array; a malformed file raises ValueError."""
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"no such file: {path}")
-    try:
-        data = np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="ascii")
-    except Exception as exc:
-        raise ValueError(f"{path}: not a trace CSV ({exc})") from None
-    if data.dtype.names is None or "time" not in data.dtype.names:
-        raise ValueError(f"{path}: not a trace CSV (no 'time' column)")
-    return np.atleast_1d(data)
-
-
 def read_result(path: Path) -> np.ndarray:
     """Read a trace back: one of ours, or a result CSV of another FMI tool.
 

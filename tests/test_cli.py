@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator.recording import read_csv, read_result
+from orchestrator.recording import read_result
 from orchestrator.scenario import scenario_names
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -35,7 +35,7 @@ def test_run_direct_writes_trace_plot_and_summary(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "theta_b" in result.stdout and "peak |tau|" in result.stdout
     assert "i_a" not in result.stdout, "no motor figures for the ideal-actuator system"
-    rows = read_csv(tmp_path / "fig4_24_1khz.csv")
+    rows = read_result(tmp_path / "fig4_24_1khz.csv")
     assert list(rows.dtype.names) == ["time", "theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau", "tau_ref",
                                       "tau_d", "mode", "at_limit_b", "at_limit_p"]
     assert rows["time"][-1] == pytest.approx(1.0) and rows["theta_b_deg"][0] == pytest.approx(30.0)
@@ -45,7 +45,7 @@ def test_run_direct_writes_trace_plot_and_summary(tmp_path):
 def test_set_deg_alias_changes_the_initial_state(tmp_path):
     acrobike("run", "fig4_04", "--direct", "--out", str(tmp_path), "--stop-time", "0.01",
              "--set", "plant.theta_b0_deg=0.3")
-    assert read_csv(tmp_path / "fig4_04.csv")["theta_b_deg"][0] == pytest.approx(0.3)
+    assert read_result(tmp_path / "fig4_04.csv")["theta_b_deg"][0] == pytest.approx(0.3)
 
 
 def test_plot_command(tmp_path):
@@ -166,7 +166,7 @@ def test_each_run_says_what_produced_it_and_tags_keep_runs_apart(tmp_path, fmu_d
         assert result.returncode == 0, result.stderr
     a, b = (json.loads((tmp_path / f"fig4_04-{t}.json").read_text()) for t in "ab")
     assert a["set"] == ["plant.theta_b0_deg=0.3"] and b["set"] == ["plant.theta_b0_deg=0.5"]
-    assert read_csv(tmp_path / "fig4_04-b.csv")["theta_b_deg"][0] == pytest.approx(0.5)
+    assert read_result(tmp_path / "fig4_04-b.csv")["theta_b_deg"][0] == pytest.approx(0.5)
     assert a["scenario"] == "fig4_04" and a["path"] == "direct" and a["fmus"] == {}
     assert a["stop_time"] == 0.02 and a["rates"]["controller"] == 1e-4 and a["versions"]["numpy"]
     assert a["git_revision"] is None or len(a["git_revision"]) == 40
