@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 
 from .build import ROOT
@@ -110,24 +111,22 @@ h = t(k+1) − t(k) with t(k) = k·ns/10⁹; the results agree with fmpy to roun
 when fmpy is stepped with the same times). Per-FMU step sizes need an SSP file with
 `osp:StepSizeHint`.
 
-**fmpy's `simulate_ssp`** on the `.ssp` that `acrobike run` leaves does not reproduce the run, for
-three reasons of fmpy 0.3.x:
+**fmpy's `simulate_ssp`** runs the `.ssp` that `acrobike run` leaves, push included (the push is
+the plant's `disturbance_*` parameters in the file), once two things of fmpy 0.3.x are handled:
 - It ignores the file's ParameterBindings. `orchestrator.ssp.fmpy_parameter_set(path)` turns them
   into the `parameter_set=` it does apply.
 - It sets a Boolean to `value != 0.0`, so an SSV `"false"` becomes true; the helper's values are
   Python bools.
-- It steps every FMU at one step size, Jacobi fashion, from connectors that start at 0. The
-  controller therefore sees a zero state in the first step, and the plant always gets the torque of
-  the step before. Our master steps Gauss–Seidel in signal-flow order.
 
-With the helper, simulate_ssp on `fig4_04_1khz` starts from the scenario's state and follows the
-master within 0.02° over the first 10 ms. Then it drifts off and falls to −30° by 0.5 s, where the
-master balances.
-- The Jacobi delay alone does not explain this. Our own loop with the same one-step delay and a
-  zero first sample still balances.
-- Fed the torque sequence that simulate_ssp recorded, our plant moves differently from the plant
-  inside simulate_ssp from the first steps.
-- The cause is not found yet.
+Our system files list only connected inputs: `fmpy.ssp.ssd.get_connections` wires an input
+connector without a connection to the source of the input listed before it (a loop variable left
+over), so a `tau_d` connector in the file would receive the drive's torque and double the torque
+on the bicycle. That, not the coupling, made simulate_ssp fall to −30° on `default` and
+`fig4_04_1khz`. simulate_ssp steps every FMU at one step size, Jacobi fashion, from connectors that
+start at 0, and its row k holds the values after the step from t_k. With
+`simulate_ssp(path, stop_time=T, step_size=1e-4, parameter_set=fmpy_parameter_set(path))`,
+`default` stays within 0.02° (θb) and 0.24° (θp) of our master over its 6 s and balances through
+the push (θb minimum −3.66°, master −3.65°).
 
 libcosim runs the same file with its bindings and stays within 0.3° of the master
 (`tests/test_libcosim_ssp.py`).
@@ -179,6 +178,97 @@ from pythonfmu.
 """
 
 
+#: What each FMU shows when a host runs it alone from its start values under its DefaultExperiment
+#: (``fmpy.simulate_fmu(path)``): the outputs and times tabulated, and what they show.
+STANDALONE = {
+    "BicycleAcrobot": (("theta_b", "theta_p", "omega_b", "at_limit_b", "at_limit_p"),
+                       (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 1.0),
+                       "Released 5° off upright (`theta_b0`) with no torque, the bicycle falls and the free "
+                       "pendulum swings the other way; by 0.5 s both rest on their stops (+30°, −110°)."),
+    "DCMotorDrive": (("tau", "i_a", "v_a"), (0.0, 5e-4, 1e-3, 1.5e-3, 2e-3, 3e-3, 5e-3, 1e-2),
+                     "A 5 N m step of `tau_ref` with the pendulum at rest: the current loop brings the torque "
+                     "to 5 N m in about 1.5 ms, overshoots by about 5 % and settles within 5 ms."),
+    "Supervisor": (("tau_ref", "mode"), (0.0, 1e-3, 0.1),
+                   "Inputs held at the default scenario's state (0.5°, 1°, at rest), inside the LQR region: "
+                   "from the first sample it is in mode 3 (LQR) with the torque −K·x. The Supervisor acts "
+                   "only in a loop; run alone it holds its output for the state it is given."),
+}
+
+
+def _plant_alone(start, h, n):
+    from plant import BicyclePlant, PlantParams
+
+    plant = BicyclePlant(PlantParams(), "thesis", start["max_substep"])
+    plant.reset(start["theta_b0"], start["theta_p0"], start["omega_b0"], start["omega_p0"])
+    for k in range(n + 1):
+        yield {"theta_b": plant.x[0], "theta_p": plant.x[1], "omega_b": plant.x[2],
+               "at_limit_b": plant.at_limit_b, "at_limit_p": plant.at_limit_p}
+        if k < n:
+            plant.step(h, start["tau"], start["tau_d"])
+
+
+def _drive_alone(start, h, n):
+    from motor import DCMotorDrive, MotorParams
+
+    drive = DCMotorDrive(MotorParams())
+    for k in range(n + 1):
+        yield {"tau": drive.tau, "i_a": drive.i_a, "v_a": drive.v_a}
+        if k < n:
+            drive.step(h, start["tau_ref"], start["omega_p"])
+
+
+def _supervisor_alone(start, h, n):
+    from controller import ControllerParams, Supervisor
+    from plant import PlantParams
+
+    sup = Supervisor(ControllerParams(), PlantParams())
+    x = tuple(start[name] for name in ("theta_b", "theta_p", "omega_b", "omega_p"))
+    for k in range(n + 1):
+        yield {"tau_ref": sup.tau_ref, "mode": sup.mode}
+        if k < n:
+            sup.do_step(k * h, h, x)
+
+
+_ALONE = {"BicycleAcrobot": _plant_alone, "DCMotorDrive": _drive_alone, "Supervisor": _supervisor_alone}
+
+
+def standalone_run(name: str) -> list[tuple[float, dict]]:
+    """(t, outputs) at the times of STANDALONE for FMU ``name`` run alone from its start values over
+    its DefaultExperiment, computed with the Python models the FMU wraps (the tests check that the
+    FMUs give the same numbers under fmpy.simulate_fmu)."""
+    from .variables import all_specs
+
+    spec = all_specs()[name]
+    start = {v["name"]: v["start"] for v in spec.variables}
+    h, stop = spec.default_experiment["stepSize"], spec.default_experiment["stopTime"]
+    names, times, _ = STANDALONE[name]
+    wanted = {round(t / h): t for t in times}
+    return [(wanted[k], {n: values[n] for n in names})
+            for k, values in enumerate(_ALONE[name](start, h, round(stop / h))) if k in wanted]
+
+
+def _standalone_section(name: str) -> list[str]:
+    from .variables import all_specs
+
+    spec = all_specs()[name]
+    names, _, text = STANDALONE[name]
+    units = {v["name"]: v["unit"] for v in spec.variables}
+    experiment = spec.default_experiment
+    out = [f"**Run alone** (`fmpy.simulate_fmu` with its defaults: {experiment['stopTime']:g} s in steps of "
+           f"{experiment['stepSize']:g} s). {text}", ""]
+    header = ["t [s]"]
+    for n in names:
+        header.append(f"{n} [deg]" if units[n] == "rad" else (f"{n} [{units[n]}]" if units[n] else n))
+    out += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for t, values in standalone_run(name):
+        cells = [f"{t:g}"]
+        for n in names:
+            v = values[n]
+            cells.append(f"{math.degrees(v):.2f}" if units[n] == "rad" else (f"{v:.4g}" if units[n] else str(v)))
+        out.append("| " + " | ".join(cells) + " |")
+    return [*out, ""]
+
+
 def _cell(text) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
@@ -216,6 +306,7 @@ def render() -> str:
         out += [f"{note}" for note in s.notes]
         if s.notes:
             out.append("")
+        out += _standalone_section(s.name)
         out += ["| variable | causality | type | unit | start | min | max | description |",
                 "|---|---|---|---|---|---|---|---|"]
         for v in s.variables:

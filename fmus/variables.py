@@ -28,6 +28,20 @@ from plant.simulator import MAX_SUBSTEP_BOUNDS, MAX_SUBSTEPS_PER_STEP
 #: Bounds of the initial state parameters theta_b0, theta_p0 [rad] and omega_b0, omega_p0 [rad/s].
 ANGLE0_BOUNDS = (-2 * math.pi, 2 * math.pi)
 RATE0_BOUNDS = (-100.0, 100.0)
+#: The plant's push on the bicycle joint (plant.Pulse, thesis Sec. 4.3.2), added to the input tau_d:
+#: (name, unit, description, bounds); a scenario's [disturbance] section sets them.
+DISTURBANCE_PARAMETERS = (
+    ("disturbance_magnitude", "N.m", "push on the bicycle (ground) joint, added to tau_d from disturbance_start "
+     "for disturbance_duration (Sec. 4.3.2)", (-1e4, 1e4)),
+    ("disturbance_start", "s", "time the push begins; a doStep across it is split there", (0.0, 1e9)),
+    ("disturbance_duration", "s", "length of the push, 0: none; a doStep across its end is split there", (0.0, 1e9)),
+)
+#: Start values that show each FMU's behaviour when a host runs it alone under its DefaultExperiment
+#: (docs/fmus.md): the plant released 5° off upright, the drive given a 5 N m step, the Supervisor the
+#: default scenario's initial state (0.5°, 1°) inside the LQR region.
+STANDALONE_THETA_B0 = math.radians(5.0)
+STANDALONE_TAU_REF = 5.0
+STANDALONE_STATE = {"theta_b": math.radians(0.5), "theta_p": math.radians(1.0), "omega_b": 0.0, "omega_p": 0.0}
 #: Bounds of the Supervisor's K_1..K_4 and K_pfl_1..K_pfl_4.
 GAIN_BOUNDS = (-1e9, 1e9)
 
@@ -89,7 +103,7 @@ def _options(mapping: dict[str, int]) -> str:
 def plant_spec() -> FmuSpec:
     s = FmuSpec("BicycleAcrobot", "Bicycle Acrobot with angular limitation (thesis ch. 3), plant.BicyclePlant",
                 ("plant",), "plant_model",
-                default_experiment=dict(startTime=0.0, stopTime=5.0, stepSize=1e-4))
+                default_experiment=dict(startTime=0.0, stopTime=1.0, stepSize=1e-3))
     s.add("tau", "Real", "input", "continuous", 0.0, "N.m", "actuator torque on the pendulum joint, held over the step")
     s.add("tau_d", "Real", "input", "continuous", 0.0, "N.m", "disturbance torque on the bicycle (ground) joint, held over the step")
     s.add("theta_b", "Real", "output", "continuous", None, "rad", "bicycle tilt from upright, after the step")
@@ -109,12 +123,16 @@ def plant_spec() -> FmuSpec:
     s.add("max_substep", "Real", "parameter", "fixed", max_substep, "s",
           "longest internal RK4 sub-step; a communication step h is split into ceil(h/max_substep) equal "
           f"sub-steps, at most {MAX_SUBSTEPS_PER_STEP} per doStep", MAX_SUBSTEP_BOUNDS)
-    for name, unit, text, bounds in (("theta_b0", "rad", "initial bicycle tilt", ANGLE0_BOUNDS),
-                                     ("theta_p0", "rad", "initial pendulum angle", ANGLE0_BOUNDS),
-                                     ("omega_b0", "rad/s", "initial bicycle tilt rate", RATE0_BOUNDS),
-                                     ("omega_p0", "rad/s", "initial pendulum rate", RATE0_BOUNDS)):
-        s.add(name, "Real", "parameter", "fixed", 0.0, unit, f"{text}; a link placed on its limit starts resting there",
-              bounds)
+    for name, start, unit, text, bounds in (
+            ("theta_b0", STANDALONE_THETA_B0, "rad", "initial bicycle tilt (start: 5°, so that the plant run alone "
+             "falls to its stops)", ANGLE0_BOUNDS),
+            ("theta_p0", 0.0, "rad", "initial pendulum angle", ANGLE0_BOUNDS),
+            ("omega_b0", 0.0, "rad/s", "initial bicycle tilt rate", RATE0_BOUNDS),
+            ("omega_p0", 0.0, "rad/s", "initial pendulum rate", RATE0_BOUNDS)):
+        s.add(name, "Real", "parameter", "fixed", start, unit,
+              f"{text}; a link placed on its limit starts resting there", bounds)
+    for name, unit, text, bounds in DISTURBANCE_PARAMETERS:
+        s.add(name, "Real", "parameter", "fixed", 0.0, unit, text, bounds)
     params = s.names("parameter")
     s.output_dependencies = {n: [] for n in s.names("output")}
     s.initial_dependencies = {n: params for n in s.names("output")}
@@ -124,8 +142,10 @@ def plant_spec() -> FmuSpec:
 def motor_spec() -> FmuSpec:
     s = FmuSpec("DCMotorDrive", "Converter, DC motor, gear and current controller (thesis Sec. 2.4-2.5), motor.DCMotorDrive",
                 ("motor",), "motor_model",
-                default_experiment=dict(startTime=0.0, stopTime=5.0, stepSize=MotorParams().T_s))
-    s.add("tau_ref", "Real", "input", "continuous", 0.0, "N.m", "torque reference at the pendulum, held over the step")
+                default_experiment=dict(startTime=0.0, stopTime=0.01, stepSize=MotorParams().T_s))
+    s.add("tau_ref", "Real", "input", "continuous", STANDALONE_TAU_REF, "N.m",
+          "torque reference at the pendulum, held over the step (start: a 5 N m step, the drive's response "
+          "when run alone)")
     s.add("omega_p", "Real", "input", "continuous", 0.0, "rad/s",
           "pendulum speed relative to the frame, held over the step (the motor turns at R*omega_p); "
           "its value at exitInitializationMode sets the initial converter voltage")
@@ -175,11 +195,12 @@ def supervisor_spec() -> FmuSpec:
     nominal = Supervisor(defaults, PlantParams())  # the design for the default plant: start values of K_i
     s = FmuSpec("Supervisor", "Swing-up and LQR balance supervisor (thesis ch. 4), controller.Supervisor",
                 ("plant", "controller"), "supervisor_model",
-                default_experiment=dict(startTime=0.0, stopTime=5.0, stepSize=defaults.sample_period))
+                default_experiment=dict(startTime=0.0, stopTime=0.1, stepSize=defaults.sample_period))
     for name, unit, text in (("theta_b", "rad", "measured bicycle tilt"), ("theta_p", "rad", "measured pendulum angle"),
                              ("omega_b", "rad/s", "measured bicycle tilt rate"),
                              ("omega_p", "rad/s", "measured pendulum rate")):
-        s.add(name, "Real", "input", "continuous", 0.0, unit, f"{text}, sampled at the sample instants n*sample_period")
+        s.add(name, "Real", "input", "continuous", STANDALONE_STATE[name], unit,
+              f"{text}, sampled at the sample instants n*sample_period (start: the default scenario's state)")
     s.add("tau_ref", "Real", "output", "discrete", None, "N.m",
           "torque reference at the pendulum, computed at the last sample instant and held")
     s.add("mode", "Integer", "output", "discrete", None, None,

@@ -12,7 +12,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from .disturbance import Pulse
+from plant import Pulse
 from .master import co_simulate
 from .direct import simulate_direct
 from .run import DEFAULT_FMU_DIR

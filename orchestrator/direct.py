@@ -19,7 +19,7 @@ from controller import ControllerParams, Supervisor
 from motor import DCMotorDrive, MotorParams
 from plant import BicyclePlant, PlantParams
 
-from .disturbance import Pulse
+from plant import Pulse
 from .interrupt import Interrupted
 
 RECORD_DTYPE = np.dtype(
@@ -116,10 +116,23 @@ def build(setup: Setup) -> Blocks:
     drive = DCMotorDrive(setup.motor) if setup.motor is not None else None
     # steps the blocks would refuse in the loop are refused here, before it
     plant.substeps(n_plant * rates.base)
+    check_push(setup.disturbance, n_plant * rates.base)
     ctrl.check_step(n_ctrl * rates.base)
     if drive is not None:
         drive.step_ratio(n_motor * rates.base)
     return Blocks(plant, ctrl, drive, rates.base, n_plant, n_motor, n_ctrl, n_out, n_steps)
+
+
+def check_push(pulse: Pulse, h_plant: float) -> None:
+    """ValueError unless the push begins and ends on plant steps, where every path of a run applies it
+    alike (the plant FMU splits a step across an edge, the direct and batch loops do not)."""
+    if pulse.duration <= 0.0:
+        return
+    for what, edge in (("start", pulse.start), ("end", pulse.start + pulse.duration)):
+        steps = edge / h_plant
+        if abs(steps - round(steps)) > 1e-6:
+            raise ValueError(f"the push's {what} at {edge!r} s is not on a plant step ({h_plant!r} s); "
+                             "move it or make the plant step divide it")
 
 
 def simulate_direct(setup: Setup, progress=None, stop=None) -> np.ndarray:

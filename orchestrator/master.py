@@ -26,9 +26,11 @@ from fmpy.fmi2 import FMU2Slave
 
 from fmus.host import STATUS_NAMES, make_callbacks
 
+from plant import Pulse
+
 from .direct import RECORD_DTYPE, base_steps
-from .disturbance import Pulse
 from .interrupt import Interrupted
+from .parameters import DISTURBANCE_NAMES
 from .ssp import read_system
 
 _RECORDED = {
@@ -160,12 +162,12 @@ class _Instance:
         self.read_needed()
         self.read_recorded()
 
-    def do_step(self, t: float, extra: dict[str, float]) -> None:
+    def do_step(self, t: float) -> None:
         """Set the inputs from their sources' last outputs, step over [t, t + step], read the
         outputs other instances need."""
         values = self._in_val
-        for i, (name, source, output) in enumerate(self.inputs):
-            values[i] = source.out[output] if source is not None else extra[name]
+        for i, (_, source, output) in enumerate(self.inputs):
+            values[i] = source.out[output]
         c = self._c
         if self.inputs:
             self._check(self._set_real(c, self._in_vr, self._n_in, values), "fmi2SetReal")
@@ -185,9 +187,12 @@ class _Instance:
         shutil.rmtree(self.unzipdir, ignore_errors=True)
 
 
-def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3,
-                disturbance: Pulse | None = None, progress=None, stop=None) -> np.ndarray:
+def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3, progress=None,
+                stop=None) -> np.ndarray:
     """Run the system of an .ssp from 0 to stop_time; returns RECORD_DTYPE rows.
+
+    The push on the bicycle is the plant's (its disturbance_* parameters in the system file);
+    the column tau_d records it.
 
     Every communication step must be an integer multiple of the smallest one, and the
     output interval and the stop time integer multiples of that base step (ValueError).
@@ -197,7 +202,6 @@ def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3,
     every case.
     """
     system = read_system(ssp_path)
-    disturbance = disturbance or Pulse()
     base = min(c.step for c in system.components)
     ratios = {c.name: base_steps(c.step, base, f"{c.name} step") for c in system.components}
     n_out = base_steps(output_interval, base, "output interval")
@@ -218,8 +222,6 @@ def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3,
             instances[end].inputs.append((inp, instances[start], out))
             if out not in instances[start].needed:
                 instances[start].needed.append(out)
-        if "plant" in instances:
-            instances["plant"].inputs.append(("tau_d", None, ""))
         for name, recorded in _RECORDED.items():
             if name in instances:
                 instances[name].recorded = list(recorded)
@@ -228,11 +230,19 @@ def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3,
         for inst in instances.values():
             inst.call("fmi2ExitInitializationMode")
             inst.read_outputs()
-        return _loop(system, instances, ratios, base, n_steps, n_out, disturbance, progress, stop)
+        return _loop(system, instances, ratios, base, n_steps, n_out, _push(system), progress, stop)
     finally:
         for inst in instances.values():
             inst.free()
         shutil.rmtree(workdir, ignore_errors=True)
+
+
+def _push(system) -> Pulse:
+    """The plant's push as its parameters in the system file set it (the FMU's start values: none)."""
+    plant = next((c for c in system.components if c.name == "plant"), None)
+    bound = plant.parameters if plant is not None else {}
+    return Pulse(**{field: _typed(*bound[name], f"plant.{name}") if name in bound else 0.0
+                    for name, field in DISTURBANCE_NAMES.items()})
 
 
 def _loop(system, instances, ratios, base, n_steps, n_out, disturbance, progress, stop) -> np.ndarray:
@@ -241,12 +251,10 @@ def _loop(system, instances, ratios, base, n_steps, n_out, disturbance, progress
     motor = motor.out if motor is not None else None
     order = [(instances[c.name], ratios[c.name], c.name == "plant") for c in system.components]
     recorded = [inst for inst in instances.values() if inst.recorded]
-    extra = {"tau_d": 0.0}
     progress_every = max(1, n_steps // 100)
     r = 0
     for k in range(n_steps + 1):
         t = k * base
-        extra["tau_d"] = disturbance(t)
         record = k % n_out == 0
         if record and stop is not None and stop():
             raise Interrupted(t)
@@ -257,11 +265,11 @@ def _loop(system, instances, ratios, base, n_steps, n_out, disturbance, progress
                 tau, i_a, v_a = ((motor["tau"], motor["i_a"], motor["v_a"]) if motor is not None
                                  else (ctrl["tau_ref"], 0.0, 0.0))
                 rows[r] = (t, math.degrees(plant["theta_b"]), math.degrees(plant["theta_p"]), plant["omega_b"],
-                           plant["omega_p"], tau, ctrl["tau_ref"], extra["tau_d"], ctrl["mode"],
+                           plant["omega_p"], tau, ctrl["tau_ref"], disturbance(t), ctrl["mode"],
                            plant["at_limit_b"], plant["at_limit_p"], i_a, v_a)
                 r += 1
             if k < n_steps and k % ratio == 0:
-                inst.do_step(t, extra)
+                inst.do_step(t)
         if progress is not None and k % progress_every == 0:
             progress(k / n_steps)
     return rows[:r]

@@ -26,7 +26,9 @@ from plant import LIMIT_MODELS, PlantParams
 
 CONTROL_MODES = {name: i + 1 for i, name in enumerate(_MOTOR_MODES)}  # codes as in DCMotorDrive.fmu
 INSTANCE_FMUS = {"plant": "BicycleAcrobot", "motor": "DCMotorDrive", "controller": "Supervisor"}
-PLANT_EXTRA = ("limit_model", "theta_b0", "theta_p0", "omega_b0", "omega_p0", "max_substep")
+#: the plant FMU's parameters that are not PlantParams fields; the push is the scenario's [disturbance]
+DISTURBANCE_NAMES = {f"disturbance_{field}": field for field in ("magnitude", "start", "duration")}
+PLANT_EXTRA = ("limit_model", "theta_b0", "theta_p0", "omega_b0", "omega_p0", "max_substep", *DISTURBANCE_NAMES)
 
 
 @cache
@@ -83,6 +85,8 @@ def si_name(instance: str, name: str) -> tuple[str, bool]:
 
 def resolve_name(instance: str, name: str, value: Any) -> tuple[str, Any]:
     """Map ``name`` (or its ``*_deg`` alias for an angle) to the SI parameter name and checked value."""
+    if instance == "plant" and name in DISTURBANCE_NAMES:
+        raise ValueError(f"plant.{name} is the scenario's push: set disturbance.{DISTURBANCE_NAMES[name]}")
     base, in_deg = si_name(instance, name)
     if not in_deg:
         return base, checked_value(instance, base, value)

@@ -50,7 +50,7 @@ def simulate(scenario: Scenario, direct: bool = False, fmu_dir: Path = DEFAULT_F
         return simulate_direct(scenario.to_setup(), progress, stop)
     with tempfile.TemporaryDirectory(prefix="acrobike-") as tmp:
         system = make_ssp(scenario, fmu_dir, Path(tmp) / f"{scenario.name}.ssp")
-        rows = co_simulate(system, scenario.stop_time, scenario.rates.output, scenario.disturbance, progress, stop)
+        rows = co_simulate(system, scenario.stop_time, scenario.rates.output, progress, stop)
         if ssp is not None:   # kept only when the run went to its end
             Path(ssp).parent.mkdir(parents=True, exist_ok=True)
             shutil.move(system, ssp)

@@ -20,10 +20,10 @@ from typing import Any
 
 from plant import BicyclePlant
 
-from .direct import Rates, Setup, base_steps
-from .disturbance import Pulse
+from .direct import Rates, Setup, base_steps, check_push
+from plant import Pulse
 from .numbers import NUMBERS, OUTCOMES, THESIS_OUTCOMES
-from .parameters import controller_from, motor_from, parameter_table, plant_from, resolve_name
+from .parameters import DISTURBANCE_NAMES, controller_from, motor_from, parameter_table, plant_from, resolve_name
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 
@@ -111,11 +111,15 @@ class Scenario:
         BicyclePlant(setup.plant, setup.limit_model, setup.max_substep).reset(*setup.x0)  # initial state within limits
         for block in ("plant", "motor", "controller", "output"):
             self.rates.ratio(block)
+        check_push(self.disturbance, self.rates.plant)
         base_steps(self.stop_time, self.rates.base, "stop_time")
 
     def fmu_parameters(self, instance: str) -> dict[str, Any]:
-        """Start values for one FMU instance; the controller also gets the plant's physics."""
+        """Start values for one FMU instance; the controller also gets the plant's physics, the plant the push."""
         values = dict(self.params[instance])
+        if instance == "plant":
+            for name, field_name in DISTURBANCE_NAMES.items():
+                values[name] = getattr(self.disturbance, field_name)
         if instance == "controller":
             for name in PHYSICAL_PLANT_NAMES:
                 if name in self.params["plant"] and name not in values:

@@ -1,5 +1,6 @@
 """The bicycle with its pendulum as an Acrobot with angular limitation (thesis ch. 3)."""
 
+from .disturbance import Pulse
 from .dynamics import Acrobot
 from .limits import LIMIT_MODELS
 from .linearize import linearize_pfl, linearize_upright, numerical_jacobian
@@ -11,6 +12,7 @@ __all__ = [
     "BicyclePlant",
     "LIMIT_MODELS",
     "PlantParams",
+    "Pulse",
     "linearize_pfl",
     "linearize_upright",
     "numerical_jacobian",

@@ -8,7 +8,7 @@ import pytest
 from controller import ControllerParams
 from motor import MotorParams
 from orchestrator.direct import Rates, Setup, simulate_direct
-from orchestrator.disturbance import Pulse
+from plant import Pulse
 
 d = math.radians
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import hashlib
-import math
 import json
 import subprocess
 import sys
@@ -12,6 +11,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import fmus.build
@@ -147,9 +147,20 @@ def test_docs_table_is_current():
 
 
 @pytest.mark.parametrize("name", FMU_NAMES)
-def test_fmpy_simulate_fmu_runs_each_with_its_defaults(fmu_paths, name):
+def test_run_alone_each_fmu_does_what_docs_fmus_md_shows(fmu_paths, name):
+    """fmpy.simulate_fmu with every default gives the numbers of the 'Run alone' table (the
+    Python models' run) within 1e-9, and each run shows something happening."""
     import fmpy
 
-    result = fmpy.simulate_fmu(str(fmu_paths[name]), stop_time=0.01)
-    assert result["time"][-1] == pytest.approx(0.01)
-    assert all(math.isfinite(v) for v in result[-1].tolist())
+    from fmus.docs import STANDALONE, standalone_run
+
+    result = fmpy.simulate_fmu(str(fmu_paths[name]))
+    expected = standalone_run(name)
+    for t, values in expected:
+        row = result[np.argmin(np.abs(result["time"] - t))]
+        assert row["time"] == pytest.approx(t, abs=1e-12)
+        for output, value in values.items():
+            assert row[output] == pytest.approx(value, rel=1e-9, abs=1e-12), (t, output)
+    first, last = expected[0][1], expected[-1][1]
+    changed = [n for n in STANDALONE[name][0] if abs(last[n] - first[n]) > 1e-3]
+    assert len(changed) >= 2, f"{name} run alone shows flat lines"

@@ -180,10 +180,30 @@ def test_the_supervisor_samples_inside_long_and_uneven_steps(load):
     assert uneven.get("tau_ref", "mode") == regular.get("tau_ref", "mode")
 
 
+def test_a_step_across_the_push_is_split_at_its_edges(load):
+    """The plant's push (disturbance_*) acts over its own interval whatever the host's step: one 20 ms
+    step equals the Python plant stepped over the three pieces, bit for bit, and the push adds to tau_d."""
+    from plant import BicyclePlant
+
+    push = {"disturbance_magnitude": 5.1, "disturbance_start": 0.0123, "disturbance_duration": 0.0031}
+    f = load("BicycleAcrobot").init({"theta_b0": 0.0, **push})
+    f.set(tau_d=0.5)
+    assert f.step(0.0, 0.02) == 0
+    ref = BicyclePlant()
+    ref.reset(0.0, 0.0)
+    for length, tau_d in ((0.0123, 0.5), (0.0031, 5.6), (0.02 - 0.0123 - 0.0031, 0.5)):
+        ref.step(length, 0.0, tau_d)
+    assert f.get("theta_b", "theta_p", "omega_b", "omega_p") == pytest.approx(ref.x, rel=1e-12, abs=1e-15)
+    without = BicyclePlant()
+    without.reset(0.0, 0.0)
+    without.step(0.02, 0.0, 0.5 + 5.1)
+    assert abs(f.get("omega_b") - without.x[2]) > 1e-3
+
+
 def test_variable_steps_of_the_plant_and_the_drive(load):
     from plant import BicyclePlant
 
-    f = load("BicycleAcrobot").init({"theta_p0": 0.5})
+    f = load("BicycleAcrobot").init({"theta_b0": 0.0, "theta_p0": 0.5})
     ref = BicyclePlant()
     ref.reset(0.0, 0.5)
     t = 0.0

@@ -96,6 +96,12 @@ def test_the_push_is_a_set_name():
         s.with_set(["disturbance.duration=-0.1"])
     with pytest.raises(ValueError, match="takes a number"):
         s.with_set(["disturbance.magnitude=true"])
+    with pytest.raises(ValueError, match=r"plant.disturbance_start is the scenario's push: set disturbance.start"):
+        s.with_set(["plant.disturbance_start=0.5"])
+    step = s.rates.plant
+    with pytest.raises(ValueError, match=r"push's end at .* is not on a plant step"):
+        s.with_set([f"disturbance.duration={0.1 + step / 2!r}"])
+    assert s.with_set([f"disturbance.start={0.5 + step!r}"]).disturbance.start == 0.5 + step
 
 
 def test_monte_carlo_is_seeded_and_spreads_within_its_bounds(client):

@@ -7,7 +7,7 @@ import pytest
 
 from controller import ControllerParams
 from orchestrator.direct import Setup, simulate_direct
-from orchestrator.disturbance import Pulse
+from plant import Pulse
 
 pytestmark = pytest.mark.slow
 

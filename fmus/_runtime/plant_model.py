@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .plant import LIMIT_MODELS, BicyclePlant, PlantParams
+from .plant import LIMIT_MODELS, BicyclePlant, PlantParams, Pulse
 from .slave import option
 
 _LIMIT_NAMES = {code: name for name, code in LIMIT_MODELS.items()}
@@ -19,7 +19,11 @@ _OUTPUTS = {
 
 
 class Model:
-    """Parameters and initial state from the FMU's values; outputs are the state after a step."""
+    """Parameters, initial state and push from the FMU's values; outputs are the state after a step.
+
+    The push (disturbance_*) adds to the input tau_d; a step across one of its edges is integrated in
+    two pieces, so the push acts over its own interval whatever the host's steps.
+    """
 
     OUTPUTS = ("theta_b", "theta_p", "omega_b", "omega_p", "energy", "at_limit_b", "at_limit_p")
 
@@ -28,9 +32,11 @@ class Model:
         params = PlantParams(**{name: v[name] for name in _FIELDS})
         self.plant = BicyclePlant(params, limit_model, v["max_substep"])
         self.plant.reset(v["theta_b0"], v["theta_p0"], v["omega_b0"], v["omega_p0"])
+        self.pulse = Pulse(v["disturbance_magnitude"], v["disturbance_start"], v["disturbance_duration"])
 
     def step(self, t, h, v):
-        self.plant.step(h, v["tau"], v["tau_d"])
+        for length, push in self.pulse.pieces(t, h):
+            self.plant.step(length, v["tau"], v["tau_d"] + push)
 
     def output(self, name):
         return _OUTPUTS[name](self.plant)
