@@ -120,8 +120,8 @@ the plant's `disturbance_*` parameters in the file), once two things of fmpy 0.3
 
 Our system files list only connected inputs: `fmpy.ssp.ssd.get_connections` wires an input
 connector without a connection to the source of the input listed before it (a loop variable left
-over), so a `tau_d` connector in the file would receive the drive's torque and double the torque
-on the bicycle. That, not the coupling, made simulate_ssp fall to −30° on `default` and
+over; FMPy issue #690, open), so a `tau_d` connector in the file would receive the drive's torque
+and double the torque on the bicycle. That, not the coupling, made simulate_ssp fall to −30° on `default` and
 `fig4_04_1khz`. simulate_ssp steps every FMU at one step size, Jacobi fashion, from connectors that
 start at 0, and its row k holds the values after the step from t_k. With
 `simulate_ssp(path, stop_time=T, step_size=1e-4, parameter_set=fmpy_parameter_set(path))`,
