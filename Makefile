@@ -3,7 +3,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test test-slow clean fmus
+.PHONY: run test test-slow lint clean fmus
 
 FMU_DIR := build/fmus
 FMU_STAMP := $(FMU_DIR)/.built
@@ -35,6 +35,10 @@ run: $(STAMP) $(FMU_STAMP)
 
 test: $(STAMP) $(FMU_STAMP) $(BATCH_STAMP)
 	$(PY) -m pytest -q
+
+# ruff: pyflakes, pycodestyle, bugbear and numpydoc docstring rules (pyproject.toml)
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
 
 test-slow: $(STAMP) $(BATCH_STAMP)
 	$(PY) -m pytest -q -m slow

@@ -78,11 +78,13 @@ def wrap_angle(theta):
 
 @inline
 def sat(v):
+    """laws.sat."""
     return max(-1.0, min(1.0, v))
 
 
 @inline
 def state_feedback(C, k0, x):
+    """laws.state_feedback with the gain at C[k0:k0 + 4]: τ = −K·x, angles wrapped."""
     return -(C[k0] * wrap_angle(x[0]) + C[k0 + 1] * wrap_angle(x[1]) + C[k0 + 2] * x[2] + C[k0 + 3] * x[3])
 
 
@@ -94,6 +96,7 @@ def _sin_squared(C, theta):
 
 @jit
 def pfl_torque(C, x, u):
+    """laws.pfl_torque on the packed constants C: the torque that gives θ̈p = u (Eq. 3.19-3.21)."""
     m11, m12, m22 = pb.mass_terms(C, x[1])
     n1, n2 = pb.bias_forces(C, x)
     ratio = m12 / m11
@@ -108,6 +111,7 @@ def pfl_torque(C, x, u):
 
 @inline
 def lai_f_b(C, x):
+    """laws.lai_f_b on the packed constants C."""
     m11, m12, m22 = pb.mass_terms(C, x[1])
     n1, n2 = pb.bias_forces(C, x)
     det = m11 * m22 - m12 * m12
@@ -116,12 +120,14 @@ def lai_f_b(C, x):
 
 @inline
 def lai_denominator(C, x):
+    """laws.lai_denominator on the packed constants C."""
     _, b_eta = lai_f_b(C, x)
     return C[K_D1] * b_eta + C[K_E1] * (pb.energy(C, x) - pb.upright_energy(C))
 
 
 @inline
 def pd_reference(C, x):
+    """laws.pd_reference on the packed constants C: the PD's reference input u0 (Eq. 4.48/4.50)."""
     mode = C[U0_MODE]
     if mode == U0_SAT or mode == U0_TANH:
         v, level = (pb.energy(C, x) - pb.upright_energy(C)) * x[2], C[U0_LIMIT]

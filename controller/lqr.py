@@ -19,7 +19,8 @@ def design_lqr(A: np.ndarray, B: np.ndarray, q: float, r: float,
     Continuous (``sample_period`` None): K = R⁻¹BᵀP, P the solution of the algebraic Riccati
     equation (Eq. 4.12-4.15); poles in s. Sampled: the same weights on the zero-order-hold model
     x[n+1] = A_d x[n] + B_d u[n] at ``sample_period``, K = (R + B_dᵀPB_d)⁻¹B_dᵀPA_d with P the
-    solution of the discrete Riccati equation (python-control's ``c2d`` and ``dlqr``); poles in z.
+    solution of the discrete Riccati equation (scipy's ``cont2discrete`` and ``solve_discrete_are``; the
+    tests hold both designs to python-control's ``lqr`` and ``dlqr``); poles in z.
     """
     from scipy.linalg import solve_continuous_are, solve_discrete_are
     from scipy.signal import cont2discrete

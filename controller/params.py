@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
-from typing import Any, Mapping
+from dataclasses import dataclass, fields
+
+from plant.parameterset import ParameterSet
+from plant.parameterset import parameter as _p
 
 STRATEGIES = {"lqr": 1, "lai": 2, "kobayashi": 3, "pfl_pd": 4, "pfl_lqr": 5, "learned_throw": 6}
 #: The plant parameters the control laws use: the controller's model of the plant.
@@ -16,16 +18,8 @@ PFL_INERTIAS = {"eq3_19": 1, "listing": 2}
 BOOLEAN_FIELDS = ("balance", "limit_torque", "lqr_discrete", "id_torque_equation")
 
 
-def _p(default: Any, unit: str, description: str, source: str = "", bounds: tuple[float, float] | None = None) -> Any:
-    """A field with its unit, description, source and, for numbers, bounds [min, max] (also the FMU's)."""
-    meta = {"unit": unit, "description": description, "source": source}
-    if bounds is not None:
-        meta.update(min=bounds[0], max=bounds[1])
-    return field(default=default, metadata=meta)
-
-
 @dataclass(frozen=True)
-class ControllerParams:
+class ControllerParams(ParameterSet):
     """Parameters of the supervisor and its control laws.
 
     Defaults are the thesis's final design, listing ``FeedbackLinearization_StateSpace``
@@ -91,7 +85,8 @@ class ControllerParams:
 
     # learned throw (controller.throw, docs/swingup.md)
     throw_rate: float = _p(6.68, "1/s", "learned throw: rate r = 1/duration of the first throw; later throws learn it "
-                           "(6.68: Table 2.1's plant balances at 1 kHz from 6.65 to 6.71)", "docs/swingup.md", (0.1, 100.0))
+                           "(6.68: Table 2.1's plant balances at 1 kHz from 6.65 to 6.71)", "docs/swingup.md",
+                           (0.1, 100.0))
     throw_slope: float = _p(3.5e-3, "s2", "learned throw: slope of the energy error y (units of E_top) over r^2, "
                             "for the first correction", "docs/swingup.md, measured on Table 2.1's plant", (1e-6, 1.0))
     throw_start: float = _p(math.radians(108.0), "rad", "learned throw: pendulum angle |θp| the throw starts from",
@@ -110,6 +105,8 @@ class ControllerParams:
                                   "docs/swingup.md")
     id_prior: float = _p(0.15, "", "learned throw: relative standard deviation of the model's constants, the "
                          "prior of the identification", "our choice: the ±10 % spread", (1e-6, 10.0))
+
+    KIND = "controller"
 
     def __post_init__(self) -> None:
         for name in ("K", "K_pfl"):
@@ -141,27 +138,3 @@ class ControllerParams:
                 if isinstance(v, bool) or not isinstance(v, (int, float)) or not lo <= v <= hi:
                     raise ValueError(f"controller parameter {f.name} = {value!r} {f.metadata['unit']} is outside "
                                      f"its bounds [{lo!r}, {hi!r}]")
-
-    @classmethod
-    def from_dict(cls, values: Mapping[str, Any]) -> "ControllerParams":
-        """Build from a mapping; an unknown key raises ValueError naming it."""
-        return cls().with_(**values)
-
-    def with_(self, **changes: Any) -> "ControllerParams":
-        known = {f.name for f in fields(self)}
-        for name in changes:
-            if name not in known:
-                raise ValueError(f"unknown controller parameter {name!r}; known: {', '.join(sorted(known))}")
-        return replace(self, **changes)
-
-    def as_dict(self) -> dict[str, Any]:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
-
-    @staticmethod
-    def field_info() -> list[tuple[str, Any, str, str, str, float | None, float | None]]:
-        """(name, default, unit, description, source, min, max) for every field; min, max None for choices."""
-        return [
-            (f.name, f.default, f.metadata["unit"], f.metadata["description"], f.metadata["source"],
-             f.metadata.get("min"), f.metadata.get("max"))
-            for f in fields(ControllerParams)
-        ]

@@ -65,6 +65,8 @@ class Supervisor:
         self.reset()
 
     def reset(self) -> None:
+        """Back to the state before the first sample: mode 0, torque 0, LQR not engaged, the learned throw's
+        memory cleared."""
         self.tau_ref = 0.0
         self.mode = 0
         self.lqr_engaged = False

@@ -33,8 +33,9 @@ period, and the torque is the one held over it. The estimate is the least-square
 a prior: the model's π with a relative standard deviation ``id_prior``, rows weighted by
 1/``ID_SIGMA``². The pendulum's row holds the torque, so it counts only with ``id_torque_equation``:
 a drive that saturates applies another torque than the one commanded. The bicycle's row alone gives
-π up to its scale, and the prior sets the scale. After each flight, the PFL torque, the approach curve and the LQR gain (the
-sampled-loop design of ``design_lqr``, weights lqr_q and lqr_r) switch to the estimate.
+π up to its scale, and the prior sets the scale. After each flight, the PFL torque, the approach curve
+and the LQR gain (the sampled-loop design of ``design_lqr``, weights lqr_q and lqr_r) switch to the
+estimate.
 
 Why: on 18 % of the plants within ±10 % of Table 2.1, the LQR designed on the nominal plant does
 not stabilise the upright (docs/swingup.md), so no fixed design can meet 95 %.
@@ -157,6 +158,7 @@ class LearnedThrow:
         self.reset()
 
     def reset(self) -> None:
+        """Forget every throw and estimate: the next stop starts with throw_rate and the prior model."""
         c = self.params
         self.phase = PREPARE
         self.side = 0.0                      # the stop the throw starts from, ±1; 0 until known
@@ -189,7 +191,7 @@ class LearnedThrow:
         if max(abs(x[0]), abs(prev[0])) >= self.lim_b - ID_MARGIN or \
                 max(abs(x[1]), abs(prev[1])) >= self.lim_p - ID_MARGIN:
             return
-        mid = [0.5 * (a + b) for a, b in zip(x, prev)]
+        mid = [0.5 * (a + b) for a, b in zip(x, prev, strict=True)]
         row_b, row_p = regression_rows(mid, (x[2] - prev[2]) / T, (x[3] - prev[3]) / T)
         if not self.params.id_torque_equation:
             row_p = [0.0] * N_CONSTANTS
@@ -232,6 +234,8 @@ class LearnedThrow:
 
     # ----- the law -------------------------------------------------------------------------
     def on_stop(self, x) -> bool:
+        """Whether the bicycle rests on one of its stops: |θb| within ON_STOP_ANGLE of its limit, |θ̇b| below
+        ON_STOP_RATE."""
         return abs(x[0]) > self.lim_b - ON_STOP_ANGLE and abs(x[2]) < ON_STOP_RATE
 
     def sample(self, t: float, x) -> tuple[bool, float]:
@@ -307,12 +311,14 @@ class LearnedThrow:
 
     # ----- state -------------------------------------------------------------------------------
     def get_state(self) -> tuple[float, ...]:
+        """Everything the law remembers, as floats (the FMU state's model part)."""
         prev = self.prev_x if self.prev_x is not None else (math.nan,) * 4
         return (float(self.phase), self.side, self.rate2, self.thrown_rate2, self.last_rate2, self.last_y,
                 self.t0, self.p0, self.prev_omega_b, float(self.attempts), *self.pi, *self.K, *self.normal,
                 *self.rhs, *prev, self.prev_t, self.prev_tau)
 
     def set_state(self, state) -> None:
+        """Restore ``get_state``'s numbers; ValueError if their count or phase is not this law's."""
         n = N_CONSTANTS
         if len(state) != STATE_LENGTH:
             raise ValueError(f"a learned-throw state has {STATE_LENGTH} numbers, got {len(state)}")

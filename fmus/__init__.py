@@ -1,6 +1,7 @@
 """The three FMUs (BicycleAcrobot, DCMotorDrive, Supervisor): build, staleness, host support.
 
-``build_all(out_dir)``, ``is_stale(out_dir)``, ``host_env_lines()``, ``Fmu`` (an fmpy wrapper), ``FMU_NAMES`` and ``DEFAULT_OUT``; ``python -m fmus.build [--out DIR]``.
+``build_all(out_dir)``, ``is_stale(out_dir)``, ``host_env_lines()``, ``Fmu`` (an fmpy wrapper), ``FMU_NAMES``
+and ``DEFAULT_OUT``; ``python -m fmus.build [--out DIR]``.
 """
 
 from __future__ import annotations

@@ -124,7 +124,8 @@ def _copy_package(src: Path, dst: Path) -> None:
             continue
         rel = f.relative_to(src)
         depth = len(rel.parts)  # 1: directly in the package
-        text = _ABS_IMPORT.sub(lambda m: f"{m.group(1)}from {'.' * (depth + 1)}{m.group(2)}{m.group(3)} import ",
+        dots = "." * (depth + 1)
+        text = _ABS_IMPORT.sub(lambda m, dots=dots: f"{m.group(1)}from {dots}{m.group(2)}{m.group(3)} import ",
                                f.read_text(encoding="utf-8"))
         out = dst / rel
         out.parent.mkdir(parents=True, exist_ok=True)
@@ -213,6 +214,7 @@ def build_all(out_dir: Path = DEFAULT_OUT) -> dict[str, Path]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m fmus.build [--out DIR] [--if-stale]``: build the three FMUs; exit code 0."""
     parser = argparse.ArgumentParser(prog="python -m fmus.build", description=__doc__)
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"output directory (default {DEFAULT_OUT})")
     parser.add_argument("--if-stale", action="store_true", help="build only if missing or out of date")

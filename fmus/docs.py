@@ -289,6 +289,7 @@ def _start(v) -> str:
 
 
 def render() -> str:
+    """The text of docs/fmus.md."""
     from .variables import all_specs
 
     out = ["# The FMUs", "",
@@ -312,7 +313,8 @@ def render() -> str:
         for v in s.variables:
             unit = v["unit"] or ("-1/0/+1" if v.get("min") == -1 else "")
             lo, hi = (_number(v[k]) if k in v else "" for k in ("min", "max"))
-            out.append(f"| `{v['name']}` | {v['causality']} | {v['type']} | {_cell(unit)} | {_start(v)} | {lo} | {hi} | "
+            out.append(f"| `{v['name']}` | {v['causality']} | {v['type']} | {_cell(unit)} | {_start(v)} | {lo} | {hi} "
+                       "| "
                        f"{_cell(v['description'])} |")
         out.append("")
     out.append(_USAGE)
@@ -320,6 +322,7 @@ def render() -> str:
 
 
 def main() -> int:
+    """Write docs/fmus.md; exit code 0."""
     DOC.write_text(render(), encoding="utf-8")
     print(DOC)
     return 0

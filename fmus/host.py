@@ -38,6 +38,7 @@ def python_path() -> str:
 
 
 def host_env() -> dict[str, str]:
+    """The environment a non-Python host needs: LD_PRELOAD (libpython) and PYTHONPATH (site-packages)."""
     return {"LD_PRELOAD": libpython_path(), "PYTHONPATH": python_path()}
 
 
@@ -101,6 +102,7 @@ class Fmu:
         self._closed = False
 
     def set(self, **values) -> None:
+        """Set variables by name, each with the setter of its declared type."""
         for name, value in values.items():
             v = self.vars[name]
             if v.type == "Real":
@@ -113,6 +115,7 @@ class Fmu:
                 raise ValueError(f"unsupported type of {name}")
 
     def get(self, *names):
+        """The values of variables by name (one value for one name, else a tuple)."""
         out = []
         for name in names:
             v = self.vars[name]
@@ -121,6 +124,7 @@ class Fmu:
         return out[0] if len(out) == 1 else tuple(out)
 
     def init(self, values: dict | None = None, start_time: float = 0.0) -> "Fmu":
+        """setupExperiment, enterInitializationMode, set ``values``, exitInitializationMode; returns self."""
         self.fmu.setupExperiment(startTime=start_time)
         self.fmu.enterInitializationMode()
         if values:
@@ -138,6 +142,7 @@ class Fmu:
             return int(exc.status)
 
     def close(self) -> None:
+        """fmi2Terminate and fmi2FreeInstance (once), and remove the unzipped folder if it is this wrapper's."""
         if self._closed:
             return
         self._closed = True

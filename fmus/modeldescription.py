@@ -137,7 +137,7 @@ def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
     for u in sorted(used_units):
         exps, factor = UNITS[u]
         ue = ET.SubElement(ud, "Unit", name=u)
-        attrs = {b: str(e) for b, e in zip(_BASE, exps) if e != 0}
+        attrs = {b: str(e) for b, e in zip(_BASE, exps, strict=True) if e != 0}
         if factor != 1.0:
             attrs["factor"] = repr(factor)
         ET.SubElement(ue, "BaseUnit", attrs)
@@ -169,7 +169,8 @@ def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
         for n in outputs:
             unknown(oe, n, spec.output_dependencies.get(n))
     initial = [sv.get("name") for sv in svs
-               if _initial_unknown(sv.get("causality", "local"), sv.get("variability", "continuous"), sv.get("initial"))]
+               if _initial_unknown(sv.get("causality", "local"), sv.get("variability", "continuous"),
+                                   sv.get("initial"))]
     if initial:
         ie = ET.SubElement(ms, "InitialUnknowns")
         for n in initial:

@@ -57,6 +57,8 @@ def fmi_unit(unit: str) -> str:
 
 @dataclass
 class FmuSpec:
+    """One FMU: its variables in valueReference order, bundled packages, default experiment and dependencies."""
+
     name: str
     description: str
     packages: tuple[str, ...]
@@ -80,6 +82,7 @@ class FmuSpec:
         self.variables.append(v)
 
     def names(self, causality: str) -> list[str]:
+        """The names of the variables of one causality, in valueReference order."""
         return [v["name"] for v in self.variables if v["causality"] == causality]
 
 
@@ -101,15 +104,19 @@ def _options(mapping: dict[str, int]) -> str:
 
 
 def plant_spec() -> FmuSpec:
+    """BicycleAcrobot.fmu: PlantParams' fields, limit model, sub-step, initial state and push."""
     s = FmuSpec("BicycleAcrobot", "Bicycle Acrobot with angular limitation (thesis ch. 3), plant.BicyclePlant",
                 ("plant",), "plant_model",
                 default_experiment=dict(startTime=0.0, stopTime=1.0, stepSize=1e-3))
     s.add("tau", "Real", "input", "continuous", 0.0, "N.m", "actuator torque on the pendulum joint, held over the step")
-    s.add("tau_d", "Real", "input", "continuous", 0.0, "N.m", "disturbance torque on the bicycle (ground) joint, held over the step")
+    s.add("tau_d", "Real", "input", "continuous", 0.0, "N.m",
+          "disturbance torque on the bicycle (ground) joint, held over the step")
     s.add("theta_b", "Real", "output", "continuous", None, "rad", "bicycle tilt from upright, after the step")
-    s.add("theta_p", "Real", "output", "continuous", None, "rad", "pendulum angle relative to the frame, after the step")
+    s.add("theta_p", "Real", "output", "continuous", None, "rad",
+          "pendulum angle relative to the frame, after the step")
     s.add("omega_b", "Real", "output", "continuous", None, "rad/s", "bicycle tilt rate, after the step")
-    s.add("omega_p", "Real", "output", "continuous", None, "rad/s", "pendulum rate relative to the frame, after the step")
+    s.add("omega_p", "Real", "output", "continuous", None, "rad/s",
+          "pendulum rate relative to the frame, after the step")
     s.add("at_limit_b", "Integer", "output", "discrete", None, None, _doc(BicyclePlant.at_limit_b)[0], (-1, 1))
     s.add("at_limit_p", "Integer", "output", "discrete", None, None, _doc(BicyclePlant.at_limit_p)[0], (-1, 1))
     desc, unit = _doc(BicyclePlant.energy)
@@ -140,8 +147,10 @@ def plant_spec() -> FmuSpec:
 
 
 def motor_spec() -> FmuSpec:
-    s = FmuSpec("DCMotorDrive", "Converter, DC motor, gear and current controller (thesis Sec. 2.4-2.5), motor.DCMotorDrive",
-                ("motor",), "motor_model",
+    """DCMotorDrive.fmu: MotorParams' fields, the control mode and the calculated motor constants."""
+    s = FmuSpec("DCMotorDrive",
+                "Converter, DC motor, gear and current controller (thesis Sec. 2.4-2.5), motor.DCMotorDrive",
+                ("plant", "motor"), "motor_model",
                 default_experiment=dict(startTime=0.0, stopTime=0.01, stepSize=MotorParams().T_s))
     s.add("tau_ref", "Real", "input", "continuous", STANDALONE_TAU_REF, "N.m",
           "torque reference at the pendulum, held over the step (start: a 5 N m step, the drive's response "
@@ -191,6 +200,7 @@ def motor_spec() -> FmuSpec:
 
 
 def supervisor_spec() -> FmuSpec:
+    """Supervisor.fmu: ControllerParams' fields, the gains and the controller's plant model."""
     defaults = ControllerParams()
     nominal = Supervisor(defaults, PlantParams())  # the design for the default plant: start values of K_i
     s = FmuSpec("Supervisor", "Swing-up and LQR balance supervisor (thesis ch. 4), controller.Supervisor",
@@ -219,11 +229,11 @@ def supervisor_spec() -> FmuSpec:
               f"true: {prefix}_1..{prefix}_4 are designed at exitInitializationMode from this FMU's plant model "
               f"with Q = {q}*I, R = {r} ({eqs}), for the sampled loop with lqr_discrete; false: the given "
               f"{prefix}_1..{prefix}_4 are used")
-        for i, (k, unit, x) in enumerate(zip(getattr(nominal, field_name), units, states), 1):
+        for i, (k, unit, x) in enumerate(zip(getattr(nominal, field_name), units, states, strict=True), 1):
             s.add(f"{prefix}_{i}", "Real", "parameter", "fixed", k, unit,
                   f"{law} on {x}, used when design_{prefix} is false; start: the design for the default plant",
                   GAIN_BOUNDS)
-        for i, (unit, x) in enumerate(zip(units, states), 1):
+        for i, (unit, x) in enumerate(zip(units, states, strict=True), 1):
             s.add(f"{prefix}_active_{i}", "Real", "calculatedParameter", "fixed", None, unit,
                   f"{law} on {x} in use: designed or given (design_{prefix})")
     for name, default, unit, description, source, lo, hi in ControllerParams.field_info():
@@ -261,4 +271,5 @@ def supervisor_spec() -> FmuSpec:
 
 
 def all_specs() -> dict[str, FmuSpec]:
+    """The three FmuSpecs by FMU name."""
     return {s.name: s for s in (plant_spec(), motor_spec(), supervisor_spec())}

@@ -28,6 +28,7 @@ def constants(drive: DCMotorDrive, h: float) -> np.ndarray:
 
 
 def initial_state(drive: DCMotorDrive) -> tuple:
+    """The drive's state as the tuple the compiled ``step`` takes and returns."""
     return (0, drive._v, drive._i, drive._x, drive._v_cmd, drive._i_ref, drive._omega_m)
 
 

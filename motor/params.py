@@ -4,24 +4,18 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, field
-from typing import Any, Mapping
+from dataclasses import dataclass
 
 import numpy as np
+
+from plant.parameterset import ParameterSet
+from plant.parameterset import parameter as _p
 
 CONTROL_MODES = ("current", "voltage")
 
 
-def _p(unit: str, description: str, source: str, bounds: tuple[float, float] | None = None) -> dict:
-    """Field metadata: unit, description, source and, for numbers, bounds [min, max] (also the FMU's)."""
-    meta = {"unit": unit, "description": description, "source": source}
-    if bounds is not None:
-        meta.update(min=bounds[0], max=bounds[1])
-    return meta
-
-
 @dataclass(frozen=True)
-class MotorParams:
+class MotorParams(ParameterSet):
     """Dunkermotoren GR 63x55 (24 V), gear, converter and current loop.
 
     ===================== ========= ===================================================
@@ -56,49 +50,33 @@ class MotorParams:
     to build instances from data, both reject unknown keys.
     """
 
-    V_an: float = field(default=24.0, metadata=_p("V", "nominal armature voltage", "Table 2.2", (1.0, 1e3)))
-    N_n: float = field(default=3350.0, metadata=_p("1/min", "nominal speed", "Table 2.2", (1.0, 1e5)))
-    tau_n: float = field(default=0.27, metadata=_p("N m", "nominal motor torque (27 Ncm)", "Table 2.2", (1e-4, 100.0)))
-    I_an: float = field(default=4.9, metadata=_p("A", "nominal armature current", "Table 2.2", (1e-3, 1e3)))
-    I_demag: float = field(default=33.0, metadata=_p("A", "demagnetisation current", "Table 2.2", (1e-3, 1e4)))
-    N_0: float = field(default=3650.0, metadata=_p("1/min", "no-load speed", "Table 2.2", (1.0, 1e5)))
-    I_0: float = field(default=0.4, metadata=_p("A", "no-load current", "Table 2.2", (1e-6, 100.0)))
-    J_rotor: float = field(
-        default=7.5e-5, metadata=_p("kg m^2", "rotor moment of inertia (750 g cm^2)", "Table 2.2", (1e-9, 1.0))
-    )
-    L_a: float = field(default=0.4e-3, metadata=_p("H", "armature inductance (assumed)", "Sec. 2.5.1", (1e-6, 1.0)))
-    R: float = field(
-        default=72.0,
-        metadata=_p("-", "gear ratio omega_m/Omega_p, lossless gear", "Sec. 2.4, Eq. 2.5-2.6", (1e-3, 1e4)),
-    )
-    V_batt: float = field(default=24.0, metadata=_p("V", "battery (DC-link) voltage", "Sec. 2.5.3", (1.0, 1e3)))
-    f_pwm: float = field(
-        default=2000.0,
-        metadata=_p("Hz", "converter PWM frequency, sets T_sigma = 1/(2 f_pwm)", "modelling choice", (10.0, 1e6)),
-    )
-    T_s: float = field(
-        default=1e-4, metadata=_p("s", "current-loop sample period", "modelling choice", (1e-6, 1e-2))
-    )
-    I_max: float | None = field(
-        default=None,
-        metadata=_p("A", "armature current limit, None means 3*I_an", "Sec. 2.5.3 (2-3 x I_an)", (1e-3, 1e4)),
-    )
-    control_mode: str = field(
-        default="current",
-        metadata=_p("-", "'current': PI current loop; 'voltage': open loop Eq. 2.19", "Sec. 2.5.3"),
-    )
-    feed_forward: bool = field(
-        default=True, metadata=_p("-", "feed-forward of the induced voltage omega*phi_m", "Sec. 2.5.3")
-    )
-    reflect_rotor_inertia: bool = field(
-        default=False,
-        metadata=_p("-", "tell the caller to add reflected_inertia to the plant", "Table 2.2, Eq. 2.6"),
-    )
+    V_an: float = _p(24.0, "V", "nominal armature voltage", "Table 2.2", (1.0, 1e3))
+    N_n: float = _p(3350.0, "1/min", "nominal speed", "Table 2.2", (1.0, 1e5))
+    tau_n: float = _p(0.27, "N m", "nominal motor torque (27 Ncm)", "Table 2.2", (1e-4, 100.0))
+    I_an: float = _p(4.9, "A", "nominal armature current", "Table 2.2", (1e-3, 1e3))
+    I_demag: float = _p(33.0, "A", "demagnetisation current", "Table 2.2", (1e-3, 1e4))
+    N_0: float = _p(3650.0, "1/min", "no-load speed", "Table 2.2", (1.0, 1e5))
+    I_0: float = _p(0.4, "A", "no-load current", "Table 2.2", (1e-6, 100.0))
+    J_rotor: float = _p(7.5e-5, "kg m^2", "rotor moment of inertia (750 g cm^2)", "Table 2.2", (1e-9, 1.0))
+    L_a: float = _p(0.4e-3, "H", "armature inductance (assumed)", "Sec. 2.5.1", (1e-6, 1.0))
+    R: float = _p(72.0, "-", "gear ratio omega_m/Omega_p, lossless gear", "Sec. 2.4, Eq. 2.5-2.6", (1e-3, 1e4))
+    V_batt: float = _p(24.0, "V", "battery (DC-link) voltage", "Sec. 2.5.3", (1.0, 1e3))
+    f_pwm: float = _p(2000.0, "Hz", "converter PWM frequency, sets T_sigma = 1/(2 f_pwm)", "modelling choice",
+                      (10.0, 1e6))
+    T_s: float = _p(1e-4, "s", "current-loop sample period", "modelling choice", (1e-6, 1e-2))
+    I_max: float | None = _p(None, "A", "armature current limit, None means 3*I_an", "Sec. 2.5.3 (2-3 x I_an)",
+                             (1e-3, 1e4))
+    control_mode: str = _p("current", "-", "'current': PI current loop; 'voltage': open loop Eq. 2.19", "Sec. 2.5.3")
+    feed_forward: bool = _p(True, "-", "feed-forward of the induced voltage omega*phi_m", "Sec. 2.5.3")
+    reflect_rotor_inertia: bool = _p(False, "-", "tell the caller to add reflected_inertia to the plant",
+                                     "Table 2.2, Eq. 2.6")
+
+    KIND = "motor"
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if f.type in ("float", "float | None") and value is not None:
+            if "min" in f.metadata and value is not None:  # the numbers
                 try:
                     number = float(value)
                 except (TypeError, ValueError):
@@ -109,27 +87,6 @@ class MotorParams:
         if self.I_max is None:
             object.__setattr__(self, "I_max", 3.0 * self.I_an)
         self.validate()
-
-    # ------------------------------------------------------------------ construction
-    @classmethod
-    def from_dict(cls, d: Mapping[str, Any]) -> "MotorParams":
-        """Build from a mapping of field names; unknown keys raise ValueError."""
-        cls._check_keys(d)
-        return cls(**d)
-
-    def with_(self, **changes: Any) -> "MotorParams":
-        """Copy with some fields changed; unknown names raise ValueError."""
-        self._check_keys(changes)
-        return dataclasses.replace(self, **changes)
-
-    @classmethod
-    def _check_keys(cls, d: Mapping[str, Any]) -> None:
-        names = {f.name for f in dataclasses.fields(cls)}
-        for key in d:
-            if key not in names:
-                raise ValueError(
-                    f"unknown MotorParams key {key!r}; valid keys are {sorted(names)}"
-                )
 
     def validate(self) -> None:
         """Raise ValueError naming the first value outside its bounds or physically meaningless."""

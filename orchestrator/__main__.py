@@ -1,3 +1,5 @@
+"""`python -m orchestrator`: the acrobike command line."""
+
 import sys
 
 from .cli import main

@@ -130,7 +130,7 @@ def animate(rows: np.ndarray, path: Path, params: PlantParams | None = None, tit
         frame_line.set_data([0.0, top[0]], [0.0, top[1]])
         rod_line.set_data([top[0], mass[0]], [top[1], mass[1]])
         bob.set_data([mass[0]], [mass[1]])
-        for line, side in zip(stop_lines, (-1.0, 1.0)):
+        for line, side in zip(stop_lines, (-1.0, 1.0), strict=True):
             a = tb[i] + side * p.theta_p_lim
             line.set_data([top[0], top[0] + 1.2 * p.r_p * math.sin(a)], [top[1], top[1] + 1.2 * p.r_p * math.cos(a)])
         clock.set_text(f"t = {time[i]:.2f} s")

@@ -106,7 +106,8 @@ def _peak(peak, value):
 
 @pb.inline
 def _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a):
-    trace[r, 0], trace[r, 1], trace[r, 2], trace[r, 3], trace[r, 4] = t, x[0] * RAD_TO_DEG, x[1] * RAD_TO_DEG, x[2], x[3]
+    trace[r, 0], trace[r, 1], trace[r, 2] = t, x[0] * RAD_TO_DEG, x[1] * RAD_TO_DEG
+    trace[r, 3], trace[r, 4] = x[2], x[3]
     trace[r, 5], trace[r, 6], trace[r, 7], trace[r, 8] = tau, tau_ref, tau_d, mode
     trace[r, 9], trace[r, 10], trace[r, 11], trace[r, 12] = at_b, at_p, i_a, v_a
 

@@ -34,6 +34,7 @@ def _libcosim(ssp: Path, stop_time: float) -> float:
 
 
 def main() -> int:
+    """Print the master's time over the direct path's (and over libcosim's) on `default`; exit code 0."""
     import fmus
 
     if fmus.is_stale(DEFAULT_FMU_DIR):

@@ -34,6 +34,8 @@ def _assign(start):
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Print the runs per second of the batch engine, the scalar path (in-process and on Dask) and the FMUs on
+    one map; exit code 0."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--grid", type=int, default=GRID, help="points per axis of the whole map (default 100)")
     parser.add_argument("--batch", type=int, default=500, help="starts through the batch engine in-process")

@@ -33,11 +33,15 @@ def _require_fmus(fmu_dir: Path) -> None:
     raise UsageError(f"the FMUs in {fmu_dir} are missing or older than the sources; run `acrobike build-fmus`")
 
 
+#: a run shows its progress bar once it has taken this long [s]
+PROGRESS_DELAY = 1.0
+
+
 def _progress_bar(show: bool):
-    """A tqdm bar on stderr (percent done, elapsed, ETA) shown once a run has taken 1 s, when ``show``."""
+    """A tqdm bar on stderr (percent done, elapsed, ETA) shown once a run has taken PROGRESS_DELAY, when ``show``."""
     from tqdm import tqdm
 
-    bar = tqdm(total=100.0, unit="%", delay=1.0, disable=not show, file=sys.stderr,
+    bar = tqdm(total=100.0, unit="%", delay=PROGRESS_DELAY, disable=not show, file=sys.stderr,
                bar_format="{l_bar}{bar}| {n:.0f}/100 % [{elapsed}<{remaining}]")
 
     def update(fraction: float) -> None:
@@ -219,6 +223,7 @@ def _cmd_report(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``acrobike`` argument parser with its sub-commands."""
     parser = argparse.ArgumentParser(prog="acrobike", description=__doc__)
     parser.add_argument("--fmu-dir", help="where the FMUs are (default: build/fmus of a checkout; installed, "
                                           "~/.cache/acrobike/fmus, built on first use)")
@@ -299,6 +304,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run ``acrobike ARGV``.
+
+    Returns
+    -------
+    int
+        The exit code: 0, 2 for a user's mistake, 1 when an FMU stops the run, 130 for Ctrl-C,
+        141 when the reader of stdout went away.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     from fmpy.fmi1 import FMICallException

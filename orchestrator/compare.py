@@ -24,7 +24,8 @@ def trace_deviations(rows: np.ndarray, reference: np.ndarray, tolerance_deg: flo
         i = int(np.argmax(err))
         if err[i] > tolerance_deg:
             problems.append(f"{name} deviates by {err[i]:.4g} deg at t = {rows['time'][i]:.3f} s "
-                            f"(tolerance {tolerance_deg} deg; {rows[name][i]:.4f} vs reference {reference[name][i]:.4f})")
+                            f"(tolerance {tolerance_deg} deg; {rows[name][i]:.4f} vs reference "
+                            f"{reference[name][i]:.4f})")
     return problems
 
 

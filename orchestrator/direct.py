@@ -62,6 +62,7 @@ class Rates:
 
     @property
     def base(self) -> float:
+        """The base step: the shortest of the communication steps [s]."""
         return min(self.plant, self.motor, self.controller)
 
     def ratio(self, name: str) -> int:

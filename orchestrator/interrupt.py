@@ -28,6 +28,7 @@ class StopOnSigint:
         self._previous = None
 
     def __call__(self) -> bool:
+        """Whether Ctrl-C was pressed since the run began."""
         return self.requested
 
     def _handle(self, signum, frame):

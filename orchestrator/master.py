@@ -141,10 +141,10 @@ class _Instance:
         def read() -> None:
             if reals:
                 check(get_real(c, rvr, nr, rval), "fmi2GetReal")
-                out.update(zip(reals, rval))
+                out.update(zip(reals, rval, strict=True))
             if ints:
                 check(get_integer(c, ivr, ni, ival), "fmi2GetInteger")
-                out.update(zip(ints, ival))
+                out.update(zip(ints, ival, strict=True))
 
         return read
 

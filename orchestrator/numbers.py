@@ -118,4 +118,5 @@ def measure(rows: np.ndarray, name: str, after: float | None = None, before: flo
 
 
 def label(name: str) -> str:
+    """The description of number ``name`` for tables and messages."""
     return NUMBERS[name][0]

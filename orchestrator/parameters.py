@@ -115,6 +115,7 @@ def plant_from(values: dict[str, Any]) -> tuple[PlantParams, str, tuple, float]:
 
 
 def motor_from(values: dict[str, Any]) -> MotorParams:
+    """MotorParams from motor parameters (FMU names and codes)."""
     v = _complete("motor", values)
     v["control_mode"] = _by_code(CONTROL_MODES, v["control_mode"])
     return MotorParams.from_dict(v)

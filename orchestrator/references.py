@@ -5,7 +5,8 @@ are part of the model and stay as the scenario gives them; only the plant's RK4 
 is cut from 0.1 ms to 25 µs (a plant stepped at 25 µs or less is unchanged), so a
 reference differs from a co-simulation by integration error and coupling, not by a
 different experiment. A reference holds what the comparison reads: the time grid and the
-two angles, compressed (``.npz``). `make references` rewrites them.
+two angles (float32), compressed (``.npz``), under 2 MB for all scenarios. `make references`
+rewrites them.
 """
 
 from __future__ import annotations
@@ -21,9 +22,12 @@ from .scenario import load_scenario, scenario_names
 REFERENCE_DIR = Path(__file__).resolve().parents[1] / "tests" / "reference"
 REFERENCE_SUBSTEP = 2.5e-5
 COLUMNS = ("time", "theta_b_deg", "theta_p_deg")
+#: the angles are kept as float32: 1e-5° near 180°, far inside the 0.05° bands they are compared in
+ANGLES = ("theta_b_deg", "theta_p_deg")
 
 
 def reference_rows(name: str):
+    """(scenario, rows) of the direct simulation that makes the reference of scenario ``name``."""
     scenario = load_scenario(name)
     setup = scenario.to_setup()
     setup.max_substep = min(setup.max_substep, REFERENCE_SUBSTEP)
@@ -31,13 +35,18 @@ def reference_rows(name: str):
 
 
 def reference_path(name: str, folder: Path = REFERENCE_DIR) -> Path:
+    """Where the reference of scenario ``name`` is kept."""
     return Path(folder) / f"{name}.npz"
 
 
-def write_reference(path: Path, rows: np.ndarray) -> Path:
+def write_reference(path: Path, rows: np.ndarray, output_interval: float) -> Path:
+    """Keep the angles of ``rows`` (float32) and the output interval of their time grid 0, Δ, 2Δ, … [s]."""
     path = Path(path)
+    if not np.allclose(rows["time"], np.arange(len(rows)) * output_interval, rtol=0, atol=1e-9):
+        raise ValueError(f"{path.name}: the rows are not on the grid of the output interval {output_interval!r} s")
     path.parent.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(path, **{c: rows[c] for c in COLUMNS})
+    np.savez_compressed(path, output_interval=np.float64(output_interval),
+                        **{c: rows[c].astype(np.float32) for c in ANGLES})
     return path
 
 
@@ -47,20 +56,23 @@ def read_reference(name: str, folder: Path = REFERENCE_DIR) -> np.ndarray:
     if not path.is_file():
         raise ValueError(f"no reference trace for {name!r} ({path}); `make references` writes it")
     with np.load(path) as data:
-        out = np.zeros(len(data["time"]), dtype=[(c, "f8") for c in COLUMNS])
-        for c in COLUMNS:
+        n = len(data[ANGLES[0]])
+        out = np.zeros(n, dtype=[(c, "f8") for c in COLUMNS])
+        out["time"] = np.arange(n) * float(data["output_interval"])
+        for c in ANGLES:
             out[c] = data[c]
     return out
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``make references``: rewrite the reference traces (all scenarios or the named ones); exit code 0."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=str(REFERENCE_DIR))
     parser.add_argument("names", nargs="*", help="scenarios (default: all)")
     args = parser.parse_args(argv)
     for name in args.names or scenario_names():
-        _, rows = reference_rows(name)
-        print(write_reference(reference_path(name, Path(args.out)), rows))
+        scenario, rows = reference_rows(name)
+        print(write_reference(reference_path(name, Path(args.out)), rows, scenario.rates.output))
     return 0
 
 

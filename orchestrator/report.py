@@ -71,6 +71,7 @@ class Claim:
     test: str
 
     def row(self) -> str:
+        """The claim as a Markdown table row."""
         value, ok = self.measure()
         return _cells(self.claim, self.where, self.thesis, value, _yes(ok), f"`{self.test}`")
 
@@ -276,6 +277,7 @@ CLAIM_HEADER = "| claim | where | thesis | here | match | test |\n|---|---|---|-
 
 
 def claims_table(section: str) -> str:
+    """The Markdown table of the claims of one section."""
     return "\n".join([CLAIM_HEADER] + [c.row() for c in CLAIMS if c.section == section])
 
 
@@ -285,6 +287,7 @@ BEYOND_THESIS = ("swingup", "swingup_motor")
 
 
 def thesis_scenario_names() -> list[str]:
+    """The scenarios named after thesis figures, in report order."""
     return [n for n in scenario_names() if n not in BEYOND_THESIS]
 
 
@@ -295,16 +298,19 @@ def figure_names() -> list[str]:
 
 
 def twin_of(name: str) -> str | None:
+    """The 1 kHz twin of a thesis-timing scenario, or None."""
     twin = name + TWIN_SUFFIX
     return twin if twin in scenario_names() else None
 
 
 def period_text(scenario: Scenario) -> str:
+    """The controller's sample period in words for the report."""
     period = scenario.to_setup().controller.sample_period
     return f"{fmt(period * 1e6, 3)} µs" if period < 1e-3 else f"{fmt(period * 1e3, 3)} ms"
 
 
 def run_rows(scenario: Scenario) -> np.ndarray:
+    """The rows of a scenario's run as the report measures it (direct simulation)."""
     from .direct import simulate_direct
 
     return simulate_direct(scenario.to_setup())
@@ -403,6 +409,7 @@ HALVING_HEADER = ("| scenario | period | quantity | at the period | at half of i
 
 
 def halving_lines(name: str, rows: np.ndarray, half_rows: np.ndarray) -> list[str]:
+    """Report lines on how the numbers move when the period is halved."""
     scenario = load_scenario(name)
     lines = [_cells(name, period_text(scenario), "outcome", outcome(rows), outcome(half_rows), "", "",
                     _yes(outcome(rows) == outcome(half_rows)))]
@@ -420,11 +427,14 @@ SAT2_HEADER = ("| scenario | reading of sat2 | min θp [deg] | max θp after 0.5
 
 
 def sat2_assignments(mode: int, level: float) -> tuple[str, ...]:
+    """The --set assignments of the sat2 variant with ``mode`` and ``level``."""
     return (f"controller.u0_mode={mode}", f"controller.u0_limit={level!r}")
 
 
 def sat2_line(name: str, reading: str, rows: np.ndarray) -> str:
-    return _cells(name, reading, fmt(measure(rows, "min_theta_p_deg")), fmt(measure(rows, "max_theta_p_deg", after=0.5)),
+    """A report table row of one sat2 run."""
+    return _cells(name, reading, fmt(measure(rows, "min_theta_p_deg")),
+                  fmt(measure(rows, "max_theta_p_deg", after=0.5)),
                   outcome(rows))
 
 
@@ -489,5 +499,6 @@ def build(halving: bool = True, workers: int | None = None, figures: Path = FIGU
 
 
 def write(path: Path = REPORT, halving: bool = True, workers: int | None = None, log=sys.stderr) -> Path:
+    """Run every scenario and write docs/reproduction.md (with the period-halving runs when ``halving``)."""
     text = build(halving, workers, path.parent / "figures", log)
     return write_atomically(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))

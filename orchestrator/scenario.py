@@ -41,6 +41,8 @@ GAIN_NAMES = {prefix: [f"{prefix}_{i}" for i in range(1, 5)] for prefix in ("K",
 
 @dataclass
 class Scenario:
+    """One experiment: system, parameters per instance (SI), rates, stop time, push and regression data."""
+
     name: str
     title: str
     source: str
@@ -53,6 +55,7 @@ class Scenario:
 
     @property
     def instances(self) -> tuple[str, ...]:
+        """The instances of the scenario's system (plant, controller, and motor for the motor system)."""
         return SYSTEMS[self.system]
 
     def with_set(self, assignments: list[str], check: bool = True) -> "Scenario":
@@ -179,6 +182,7 @@ def load_scenario(name_or_path: str) -> Scenario:
 
 
 def from_dict(name: str, data: dict[str, Any]) -> Scenario:
+    """A checked Scenario named ``name`` from a parsed scenario file; ValueError for anything invalid."""
     known = {"title", "source", "system", "stop_time", "rates", "plant", "motor", "controller",
              "disturbance", "regression"}
     for key in data:

@@ -29,6 +29,8 @@ NS = {
 
 @dataclass
 class Component:
+    """One element of a system file: instance name, FMU path, communication step [s], parameter bindings."""
+
     name: str
     source: str
     step: float

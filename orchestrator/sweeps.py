@@ -322,6 +322,7 @@ def _table(names: list[str], inputs: list[tuple[float, ...]], results: list[dict
 
 
 def success_fraction(table: np.ndarray) -> float:
+    """The fraction of runs of a sweep table that balanced."""
     return float(np.mean(table["balanced"])) if len(table) else math.nan
 
 
@@ -331,6 +332,7 @@ def write_table(path, table: np.ndarray, drop: Callable[[str], bool] = lambda na
 
 
 def summary_line(table: np.ndarray) -> str:
+    """One line for the console: how many runs balanced and what fraction."""
     n = len(table)
     line = f"{int(np.sum(table['balanced']))} of {n} runs balanced ({100 * success_fraction(table):.1f} %)"
     errors = int(np.sum(table["error"])) if "error" in (table.dtype.names or ()) else 0

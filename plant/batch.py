@@ -41,18 +41,21 @@ def constants(model: Acrobot, theta_b_lim: float, theta_p_lim: float) -> np.ndar
 
 
 def plant_constants(plant: BicyclePlant) -> np.ndarray:
+    """The packed constants of a BicyclePlant (``constants``), for the compiled functions."""
     return constants(plant.model, plant.params.theta_b_lim, plant.params.theta_p_lim)
 
 
 # ----- Acrobot, plant.dynamics -------------------------------------------------------------
 @inline
 def mass_terms(P, theta_p):
+    """Acrobot.mass_terms on the packed constants P (Eq. 3.11)."""
     c = math.cos(theta_p)
     return P[M11_0] + 2.0 * P[H] * c, P[M12_0] + P[H] * c, P[M22]
 
 
 @inline
 def bias_forces(P, x):
+    """Acrobot.bias_forces on the packed constants P (Eq. 3.9b-c)."""
     hs = P[H] * math.sin(x[1])
     s_bp = math.sin(x[0] + x[1])
     n1 = -hs * (2.0 * x[2] * x[3] + x[3] * x[3]) - P[GB] * math.sin(x[0]) - P[GP] * s_bp
@@ -62,6 +65,7 @@ def bias_forces(P, x):
 
 @inline
 def accelerations(P, x, tau, tau_d):
+    """Acrobot.accelerations on the packed constants P (Eq. 3.10)."""
     m11, m12, m22 = mass_terms(P, x[1])
     n1, n2 = bias_forces(P, x)
     f1 = tau_d - n1
@@ -72,6 +76,7 @@ def accelerations(P, x, tau, tau_d):
 
 @inline
 def energy(P, x):
+    """Acrobot.energy on the packed constants P (Eq. 3.2-3.4)."""
     m11, m12, m22 = mass_terms(P, x[1])
     wb, wp = x[2], x[3]
     kinetic = 0.5 * m11 * wb * wb + m12 * wb * wp + 0.5 * m22 * wp * wp
@@ -80,12 +85,14 @@ def energy(P, x):
 
 @inline
 def upright_energy(P):
+    """The energy at the upright rest, Eq. 4.1."""
     return P[GB] + P[GP]
 
 
 # ----- limit laws, plant.limits ------------------------------------------------------------
 @inline
 def limit_accelerations(P, lm, x, tau, tau_d, at_b, at_p):
+    """The accelerations with a link held on its limit (plant.limits, limit model ``lm``)."""
     if lm == THESIS:
         if at_p * tau > 0.0:
             tau = 0.0
@@ -104,6 +111,7 @@ def limit_accelerations(P, lm, x, tau, tau_d, at_b, at_p):
 
 @jit
 def release(P, lm, x, tau, tau_d, at_b, at_p):
+    """The held flags after checking whether a held link leaves its limit (plant.limits)."""
     if lm == THESIS:
         ab, ap = accelerations(P, x, tau, tau_d)
         if at_b and ab * at_b < 0.0:
@@ -149,6 +157,7 @@ def _project(m11, m12, m22, wb, wp, lock_b, lock_p):
 
 @jit
 def impact(P, lm, x, hit_b, hit_p, at_b, at_p):
+    """The rates (θ̇b, θ̇p) after the links ``hit_b``, ``hit_p`` hit their limits (plant.limits, limit model ``lm``)."""
     if lm == THESIS:
         return (0.0 if (hit_b or at_b) else x[2]), (0.0 if (hit_p or at_p) else x[3])
     m11, m12, m22 = mass_terms(P, x[1])
@@ -179,6 +188,7 @@ def impact(P, lm, x, hit_b, hit_p, at_b, at_p):
 # ----- BicyclePlant, plant.simulator -------------------------------------------------------
 @inline
 def derivative(P, lm, x, tau, tau_d, at_b, at_p):
+    """ẋ with the held links' constraints (BicyclePlant._deriv)."""
     if lm != NONE and (at_b or at_p):
         ab, ap = limit_accelerations(P, lm, x, tau, tau_d, at_b, at_p)
         return (0.0 if at_b else x[2]), (0.0 if at_p else x[3]), ab, ap
@@ -188,6 +198,7 @@ def derivative(P, lm, x, tau, tau_d, at_b, at_p):
 
 @jit
 def rk4(P, lm, x, h, tau, tau_d, at_b, at_p, k1):
+    """One classical RK4 step of length h from x (BicyclePlant._rk4), k1 given."""
     hh = 0.5 * h
     x0, x1, x2, x3 = x
     k2 = derivative(P, lm, (x0 + hh * k1[0], x1 + hh * k1[1], x2 + hh * k1[2], x3 + hh * k1[3]), tau, tau_d,

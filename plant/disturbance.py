@@ -35,6 +35,7 @@ class Pulse:
             raise ValueError(f"disturbance start and duration must be >= 0, got {self.start!r}, {self.duration!r}")
 
     def __call__(self, t: float) -> float:
+        """τd at time t [N m]."""
         if self.duration > 0.0 and self.start - EDGE_TOL <= t < self.start + self.duration - EDGE_TOL:
             return self.magnitude
         return 0.0

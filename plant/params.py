@@ -3,18 +3,15 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields, replace
-from typing import Any, Mapping
+import numbers
+from dataclasses import dataclass, fields
 
-
-def _p(default: float, unit: str, description: str, source: str, bounds: tuple[float, float]) -> Any:
-    """A field with its unit, description, source and bounds [min, max] (also the FMU's min/max)."""
-    return field(default=default, metadata={"unit": unit, "description": description, "source": source,
-                                            "min": bounds[0], "max": bounds[1]})
+from .parameterset import ParameterSet
+from .parameterset import parameter as _p
 
 
 @dataclass(frozen=True)
-class PlantParams:
+class PlantParams(ParameterSet):
     """Physical parameters of the limited Acrobot.
 
     ============  ======  ============================================================
@@ -56,7 +53,13 @@ class PlantParams:
     hyst_on: float = _p(0.01, "rad", "limit detection on, distance before the limit", "Sec. 3.6", (0.0, 0.1))
     hyst_off: float = _p(0.02, "rad", "limit detection off, distance under the limit", "Sec. 3.6", (1e-4, 0.2))
 
+    KIND = "plant"
+
     def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, numbers.Real) and not isinstance(value, bool):
+                object.__setattr__(self, f.name, float(value))
         self.validate()
 
     def validate(self) -> None:
@@ -69,30 +72,6 @@ class PlantParams:
                                  f"bounds [{lo!r}, {hi!r}]")
         if not self.hyst_on < self.hyst_off:
             raise ValueError(
-                f"plant parameters need 0 <= hyst_on < hyst_off, got hyst_on={self.hyst_on!r}, hyst_off={self.hyst_off!r}"
+                f"plant parameters need 0 <= hyst_on < hyst_off, got hyst_on={self.hyst_on!r}, "
+                f"hyst_off={self.hyst_off!r}"
             )
-
-    @classmethod
-    def from_dict(cls, values: Mapping[str, float]) -> "PlantParams":
-        """Build from a mapping; an unknown key raises ValueError naming it."""
-        return cls().with_(**values)
-
-    def with_(self, **changes: float) -> "PlantParams":
-        """A copy with some fields changed; unknown names raise ValueError."""
-        known = {f.name for f in fields(self)}
-        for name in changes:
-            if name not in known:
-                raise ValueError(f"unknown plant parameter {name!r}; known: {', '.join(sorted(known))}")
-        return replace(self, **{k: float(v) for k, v in changes.items()})
-
-    def as_dict(self) -> dict[str, float]:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
-
-    @staticmethod
-    def field_info() -> list[tuple[str, float, str, str, str, float, float]]:
-        """(name, default, unit, description, source, min, max) for every field, in declaration order."""
-        return [
-            (f.name, f.default, f.metadata["unit"], f.metadata["description"], f.metadata["source"],
-             f.metadata["min"], f.metadata["max"])
-            for f in fields(PlantParams)
-        ]

@@ -56,7 +56,7 @@ class BicyclePlant:
     def reset(self, theta_b0: float = 0.0, theta_p0: float = 0.0, omega_b0: float = 0.0, omega_p0: float = 0.0) -> None:
         """Start from (θb, θp, ωb, ωp) [rad, rad/s]. A link placed on its limit starts resting there."""
         x = (float(theta_b0), float(theta_p0), float(omega_b0), float(omega_p0))
-        for name, value in zip(("theta_b0", "theta_p0", "omega_b0", "omega_p0"), x):
+        for name, value in zip(("theta_b0", "theta_p0", "omega_b0", "omega_p0"), x, strict=True):
             if not math.isfinite(value):
                 raise ValueError(f"initial state {name} must be finite, got {value!r}")
         self._at = [0, 0]
@@ -110,6 +110,7 @@ class BicyclePlant:
         return (*self._x, *self._at, *self._hyst)
 
     def set_state(self, state: tuple) -> None:
+        """Restore ``get_state``'s numbers: the state, the held flags and the limit detection's hysteresis."""
         self._x = tuple(float(v) for v in state[0:4])
         self._at = [int(state[4]), int(state[5])]
         self._hyst = [int(state[6]), int(state[7])]

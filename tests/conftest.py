@@ -2,10 +2,43 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def cli(*args, cwd=None) -> subprocess.CompletedProcess:
+    """``acrobike ARGS`` in this process through ``orchestrator.cli.main``: its exit code and what it
+    wrote to stdout and stderr (neither a terminal), run in ``cwd`` (default: the checkout)."""
+    from orchestrator.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    here = os.getcwd()
+    os.chdir(cwd or ROOT)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main([str(a) for a in args])
+            except SystemExit as exc:  # argparse: --help, a usage error
+                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    finally:
+        os.chdir(here)
+    return subprocess.CompletedProcess(list(args), code, out.getvalue(), err.getvalue())
+
+
+def cli_process(*args, cwd=None) -> subprocess.CompletedProcess:
+    """``python -m orchestrator ARGS`` as a child process, for what only a process shows (its entry
+    point, its streams)."""
+    return subprocess.run([sys.executable, "-m", "orchestrator", *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd or ROOT, timeout=300)
 
 
 @pytest.fixture(scope="session")

@@ -1,4 +1,5 @@
-"""The acrobike command line, through a subprocess."""
+"""The acrobike command line: in-process through ``main(argv)``, and as a child process where only
+a process shows the behaviour (its entry point, a closed pipe)."""
 
 import subprocess
 import sys
@@ -6,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import cli as acrobike
+from conftest import cli_process
 
 from orchestrator.recording import read_result
 from orchestrator.scenario import scenario_names
@@ -16,13 +19,9 @@ FIGURES = ["fig4_04", "fig4_07", "fig4_09", "fig4_11", "fig4_14", "fig4_15", "fi
            "fig4_33a", "fig4_33b", "fig4_34", "fig4_35", "fig4_36", "fig4_37", "default"]
 
 
-def acrobike(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "orchestrator", *args], capture_output=True, text=True,
-                          cwd=cwd or ROOT, timeout=300)
-
-
 def test_list_shows_every_thesis_experiment():
-    result = acrobike("list")
+    """Through the real entry point, in a child process."""
+    result = cli_process("list")
     assert result.returncode == 0, result.stderr
     listed = {line.split()[0] for line in result.stdout.splitlines()}
     assert set(FIGURES) <= listed
@@ -181,7 +180,7 @@ def test_each_run_says_what_produced_it_and_tags_keep_runs_apart(tmp_path, fmu_d
     with zipfile.ZipFile(tmp_path / "default.ssp") as ssp:
         names = ssp.namelist()
         assert "SystemStructure.ssd" in names and b"ParameterBindings" in ssp.read("SystemStructure.ssd")
-        for name, guid in fmus.items():
+        for name in fmus:
             (member,) = [n for n in names if n.endswith(f"{name}.fmu")]
             assert ssp.read(member) == (fmu_dir / f"{name}.fmu").read_bytes()
     assert not (tmp_path / "fig4_04-a.ssp").exists(), "a direct run has no system"
@@ -189,9 +188,10 @@ def test_each_run_says_what_produced_it_and_tags_keep_runs_apart(tmp_path, fmu_d
     assert refused.returncode == 2 and "--tag takes letters" in refused.stderr
 
 
-def test_the_progress_bar_is_tqdms_and_only_where_asked_for(tmp_path):
-    # about 2.5 s, so that the bar (shown once a run has taken 1 s) appears
-    common = ("run", "fig4_24", "--direct", "--out", str(tmp_path), "--stop-time", "1.0")
+def test_the_progress_bar_is_tqdms_and_only_where_asked_for(tmp_path, monkeypatch):
+    # the bar shows from the start instead of after 1 s, so that a short run would show it
+    monkeypatch.setattr("orchestrator.cli.PROGRESS_DELAY", 0.0)
+    common = ("run", "fig4_24", "--direct", "--out", str(tmp_path), "--stop-time", "0.05")
     piped = acrobike(*common)
     forced = acrobike(*common, "--progress")
     quiet = acrobike(*common, "--progress", "--quiet")

@@ -32,11 +32,25 @@ def test_pfl_lqr_on_eq_3_32_gives_ten_times_eq_4_40b_and_poles_eq_4_42():
     assert not np.allclose(np.sort_complex(eig_printed_gain), np.sort_complex(poles), atol=0.1)
 
 
-def test_lqr_scalar_integrator_closed_form():
-    """python-control's check: ẋ = u with Q = q, R = r gives K = √(q/r)."""
+@pytest.mark.parametrize("model", ["upright", "pfl"])
+def test_lqr_designs_equal_python_controls_lqr_and_dlqr(model):
+    """Our Riccati designs (scipy's solvers, our weights, sign and ZOH model) against python-control's
+    lqr, and dlqr on its c2d(…, "zoh") model, for both linearisations of the thesis plant."""
+    import control
+
     from controller import design_lqr
-    K, poles = design_lqr(np.array([[0.0]]), np.array([[1.0]]), 4.0, 1.0)
-    assert K[0, 0] == pytest.approx(2.0, rel=1e-12) and poles[0] == pytest.approx(-2.0, rel=1e-12)
+
+    A, B = linearize_upright(MODEL) if model == "upright" else linearize_pfl(MODEL)
+    q, r = (0.1, 2.0) if model == "upright" else (1000.0, 0.5)  # r ≠ 1, so that R counts
+    K, poles = design_lqr(A, B, q, r)
+    K_ref, _, poles_ref = control.lqr(A, B, q * np.eye(4), r * np.eye(1))
+    np.testing.assert_allclose(K, K_ref, rtol=1e-8)
+    np.testing.assert_allclose(np.sort_complex(poles), np.sort_complex(poles_ref), rtol=1e-8)
+    sampled = control.c2d(control.ss(A, B, np.eye(4), np.zeros((4, 1))), 1e-3, "zoh")
+    Kd, poles_d = design_lqr(A, B, q, r, sample_period=1e-3)
+    Kd_ref, _, poles_d_ref = control.dlqr(sampled.A, sampled.B, q * np.eye(4), r * np.eye(1))
+    np.testing.assert_allclose(Kd, Kd_ref, rtol=1e-8)
+    np.testing.assert_allclose(np.sort_complex(poles_d), np.sort_complex(poles_d_ref), rtol=1e-8)
 
 
 def test_sampled_lqr_scalar_integrator_closed_form():
@@ -232,7 +246,8 @@ def test_torque_limit():
     s = Supervisor(ControllerParams(strategy="lqr", limit_torque=True, tau_max=5.0))
     assert s.sample(0.0, (0.01, 0.0, 0.0, 0.0)) == 5.0
     assert Supervisor(ControllerParams(strategy="lqr", tau_max=5.0)).sample(0.0, (0.01, 0.0, 0.0, 0.0)) > 9.0
-    assert Supervisor(ControllerParams(strategy="lqr")).sample(0.0, (0.01, 0.0, 0.0, 0.0)) == pytest.approx(9.7563, abs=1e-3)
+    torque = Supervisor(ControllerParams(strategy="lqr")).sample(0.0, (0.01, 0.0, 0.0, 0.0))
+    assert torque == pytest.approx(9.7563, abs=1e-3)
 
 
 def test_gains_are_computed_from_the_plant_model():

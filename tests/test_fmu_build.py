@@ -62,7 +62,8 @@ def test_public_variable_names(fmu_paths):
     assert [n for n, sv in motor.items() if sv.get("causality") == "output"] == ["tau", "i_a", "v_a", "omega_m"]
     assert motor["reflected_inertia"].get("causality") == "calculatedParameter"
     assert motor["T_s"].find("Real").get("start") == "0.0001"
-    assert [n for n, sv in sup.items() if sv.get("causality") == "input"] == ["theta_b", "theta_p", "omega_b", "omega_p"]
+    inputs = [n for n, sv in sup.items() if sv.get("causality") == "input"]
+    assert inputs == ["theta_b", "theta_p", "omega_b", "omega_p"]
     assert [n for n, sv in sup.items() if sv.get("causality") == "output"] == ["tau_ref", "mode"]
     assert {"strategy", "K_1", "K_2", "K_3", "K_4", "kp", "kd", "u0_mode", "u0_gain", "alpha", "beta_1", "beta_2",
             "roa_b", "roa_p", "tau_max", "sample_period", "m_b", "m_p"} <= set(sup)
@@ -71,7 +72,7 @@ def test_public_variable_names(fmu_paths):
 
 def test_each_fmu_bundles_its_code_under_its_own_names(fmu_paths):
     packages, modules = set(), set()
-    for name, path in fmu_paths.items():
+    for path in fmu_paths.values():
         with zipfile.ZipFile(path) as z:
             info = json.loads(z.read(BUILD_INFO))
             assert info["source_sha256"] == source_hash()
@@ -84,13 +85,22 @@ def test_each_fmu_bundles_its_code_under_its_own_names(fmu_paths):
 
 def test_build_is_reproducible_and_staleness(fmu_dir, tmp_path, monkeypatch):
     out = build_all(tmp_path / "again")
-    for name, path in out.items():
+    for path in out.values():
         assert hashlib.sha256(path.read_bytes()).digest() == hashlib.sha256((fmu_dir / path.name).read_bytes()).digest()
     assert not is_stale(tmp_path / "again")
     (tmp_path / "again" / "Supervisor.fmu").unlink()
     assert is_stale(tmp_path / "again")
     assert is_stale(tmp_path / "missing")
-    monkeypatch.setattr(fmus.build, "source_hash", lambda: "0" * 64)
+    # the same sources elsewhere give the same hash; one changed character makes the FMUs stale
+    import shutil
+
+    copy = tmp_path / "checkout"
+    for d in ("plant", "motor", "controller", "fmus"):
+        shutil.copytree(Path(fmus.build.ROOT) / d, copy / d, ignore=shutil.ignore_patterns("__pycache__"))
+    monkeypatch.setattr(fmus.build, "ROOT", copy)
+    assert not is_stale(fmu_dir)
+    source = copy / "plant" / "dynamics.py"
+    source.write_text(source.read_text().replace("2.0 * self._h * c", "2.0 * self._h * c ", 1))
     assert is_stale(fmu_dir)
 
 
@@ -121,7 +131,8 @@ def test_fmus_run_without_the_project_python_control_or_pythonfmu(fmu_paths, tmp
         m = Fmu(paths["DCMotorDrive"], "m").init()
         t = 0.0
         for k in range(50):
-            s.set(theta_b=p.get("theta_b"), theta_p=p.get("theta_p"), omega_b=p.get("omega_b"), omega_p=p.get("omega_p"))
+            s.set(theta_b=p.get("theta_b"), theta_p=p.get("theta_p"),
+                  omega_b=p.get("omega_b"), omega_p=p.get("omega_p"))
             assert s.step(t, 1e-3) == 0, s.log
             m.set(tau_ref=s.get("tau_ref"), omega_p=p.get("omega_p"))
             for j in range(10):

@@ -18,17 +18,29 @@ from fmpy import read_model_description
 from fmus import host_env_lines
 
 HOSTS = Path(__file__).parent / "hosts"
-RUNS = 20
+#: children per case: a few in `make test`, 20 in `make test-slow` (an exit crash that shows once in
+#: twenty runs, as pythonfmu's double free did, needs the many)
+RUNS, RUNS_SLOW = 4, 20
+
+
+def _three_fmus_exit_cleanly(fmu_dir, mode, runs):
+    results = run_children([[sys.executable, str(HOSTS / "three_fmus.py"), str(fmu_dir), mode]] * runs)
+    bad = [(r.returncode, r.stderr[-300:]) for r in results if r.returncode != 0 or not r.stdout.startswith("done")]
+    assert not bad, f"{len(bad)} of {runs} runs failed: {bad[:3]}"
+    assert len({r.stdout for r in results}) == 1  # and they all computed the same thing
 
 
 @pytest.mark.parametrize("mode", ["free", "keep"])
 def test_plain_fmpy_host_with_the_three_fmus_exits_cleanly(fmu_dir, mode):
     """All three FMUs at once in a closed loop; then terminate and fmi2FreeInstance with the
     library left loaded (free), or exit with the instances alive (keep)."""
-    results = run_children([[sys.executable, str(HOSTS / "three_fmus.py"), str(fmu_dir), mode]] * RUNS)
-    bad = [(r.returncode, r.stderr[-300:]) for r in results if r.returncode != 0 or not r.stdout.startswith("done")]
-    assert not bad, f"{len(bad)} of {RUNS} runs failed: {bad[:3]}"
-    assert len({r.stdout for r in results}) == 1  # and they all computed the same thing
+    _three_fmus_exit_cleanly(fmu_dir, mode, RUNS)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("mode", ["free", "keep"])
+def test_plain_fmpy_host_with_the_three_fmus_exits_cleanly_twenty_times(fmu_dir, mode):
+    _three_fmus_exit_cleanly(fmu_dir, mode, RUNS_SLOW)
 
 
 def test_unloading_the_library_after_free_exits_cleanly(fmu_dir):

@@ -78,7 +78,7 @@ def _fmpy_jacobi(fmu_paths, params, h, n, libcosim_clock):
         p.set(**params)
         p.fmu.exitInitializationMode()
         s.fmu.exitInitializationMode()
-        s.set(**dict(zip(states, p.get(*states))))
+        s.set(**dict(zip(states, p.get(*states), strict=True)))
         p.set(tau=s.get("tau_ref"))
         rows, t = [], 0.0
         for k in range(n):
@@ -88,7 +88,7 @@ def _fmpy_jacobi(fmu_paths, params, h, n, libcosim_clock):
                 dt = h
             assert p.step(t, dt) == 0 and s.step(t, dt) == 0
             t += dt
-            s.set(**dict(zip(states, p.get(*states))))
+            s.set(**dict(zip(states, p.get(*states), strict=True)))
             p.set(tau=s.get("tau_ref"))
             rows.append((*p.get(*states), s.get("tau_ref"), s.get("mode")))
         vrs = {k: v.valueReference for k, v in p.vars.items()}, {k: v.valueReference for k, v in s.vars.items()}
@@ -130,7 +130,7 @@ def test_closed_loop_in_libcosim_matches_fmpy(fmu_paths):
             got = (*obs.last_real_values(ip, [vp[x] for x in states]), obs.last_real_values(ic, [vs["tau_ref"]])[0],
                    obs.last_integer_values(ic, [vs["mode"]])[0])
             assert got == exact[k], k  # bit-identical with libcosim's clock
-            worst = max(worst, max(abs(a - b) / max(1.0, abs(b)) for a, b in zip(got[:5], fixed[k][:5])))
+            worst = max(worst, max(abs(a - b) / max(1.0, abs(b)) for a, b in zip(got[:5], fixed[k][:5], strict=True)))
             assert got[5] == fixed[k][5]
     finally:
         del obs, ex

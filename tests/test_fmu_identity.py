@@ -94,7 +94,7 @@ def test_supervisor_same_result_at_fractions_of_its_period(load, divisor):
         fine.set(theta_b=x[0], theta_p=x[1], omega_b=x[2], omega_p=x[3])
         assert coarse.step(k * T, T) == 0
         held = []
-        for j in range(divisor):
+        for _ in range(divisor):
             assert fine.step(t, T / divisor) == 0, fine.log
             t += T / divisor
             held.append(fine.get("tau_ref", "mode"))

@@ -3,18 +3,14 @@ the plant, and the FMU's own reason when it refuses."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
+from conftest import cli as acrobike
 
 from orchestrator.parameters import parameters
 from orchestrator.run import simulate
 from orchestrator.scenario import load_scenario
 
-ROOT = Path(__file__).resolve().parents[1]
 ANGLES = ("theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau", "tau_ref")
 
 
@@ -95,11 +91,6 @@ def test_every_integer_and_boolean_parameter_can_be_set_through_the_fmus(fmu_dir
     direct, cosim = simulate(scenario, direct=True), simulate(scenario, fmu_dir=fmu_dir)
     assert _max_difference(direct, cosim) <= 1e-9
     assert np.array_equal(direct["mode"], cosim["mode"])
-
-
-def acrobike(*args):
-    return subprocess.run([sys.executable, "-m", "orchestrator", *args], capture_output=True, text=True, cwd=ROOT,
-                          timeout=300)
 
 
 def test_integer_parameters_from_the_command_line(fmu_dir, tmp_path):

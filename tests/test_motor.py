@@ -66,7 +66,6 @@ def test_eq_2_3_reproduces_nominal_torque():
 
 def test_sec_2_5_1_T_a():
     assert P.T_a == pytest.approx(0.9e-3, rel=3e-2)
-    assert P.T_a == pytest.approx(P.L_a / P.R_a, rel=1e-15)
 
 
 def test_eq_2_7_tau_pn():
@@ -84,10 +83,20 @@ def test_eq_2_20_full_current_speed_limit():
     assert P.omega_p_full_current == pytest.approx(w_m / 72, abs=1e-9)
 
 
-def test_reflected_inertia_and_defaults():
-    assert P.reflected_inertia == pytest.approx(7.5e-5 * 72**2, rel=1e-15)
-    assert P.I_max == pytest.approx(3 * P.I_an, rel=1e-15)
-    assert P.T_sigma == pytest.approx(0.25e-3, rel=1e-15)
+def test_reflected_inertia_is_what_the_rotor_adds_to_the_plant():
+    """The drive's reflected inertia (what its FMU reports) equals what the rotor adds to the pendulum's
+    entry of the plant's M(θ) when the plant models it (J_rotor, gear_ratio), Eq. 3.11."""
+    from plant import Acrobot, PlantParams
+
+    with_rotor = Acrobot(PlantParams(J_rotor=P.J_rotor, gear_ratio=P.R)).mass_terms(0.3)[2]
+    without = Acrobot(PlantParams()).mass_terms(0.3)[2]
+    assert with_rotor - without == pytest.approx(P.reflected_inertia, rel=1e-12)
+    assert P.reflected_inertia == pytest.approx(0.3888, rel=1e-12)  # 750 g cm² × 72², Sec. 2.5
+
+
+def test_defaults_are_the_thesis_values():
+    assert P.I_max == pytest.approx(14.7, rel=1e-12)  # 3 × 4.9 A, Sec. 2.5
+    assert P.T_sigma == pytest.approx(0.25e-3, rel=1e-12)  # 2 kHz PWM, Sec. 2.5.3
 
 
 def test_sec_2_5_3_modulus_optimum_damping():
@@ -95,7 +104,6 @@ def test_sec_2_5_3_modulus_optimum_damping():
 
     T_small = T_sigma + T_s/2 lumps the converter lag and the held command's delay.
     """
-    assert P.T_i == P.T_a
     assert P.T_small == pytest.approx(0.25e-3 + 0.05e-3, rel=1e-15)
     # closed loop: T_small s^2 + s + K_p/(R_a T_a) = 0
     poles = np.roots([P.T_small, 1.0, P.K_p / (P.R_a * P.T_a)])
@@ -148,7 +156,8 @@ def test_data_giving_non_positive_R_a_rejected():
 
 # ---------------------------------------------------------------- current loop
 def test_sec_2_5_3_current_step_response_fig_2_8():
-    """5 A step at omega = 0: rise and overshoot of the modulus-optimum loop (Fig. 2.8)."""
+    """5 A step at omega = 0: rise and overshoot of the modulus-optimum loop (Fig. 2.8). The overshoot
+    (5.2 %) pins T_i = T_a: 0.8·T_a gives 13 %, 1.25·T_a none."""
     d = DCMotorDrive(P)
     I = 5.0
     t, i = _run(d, T_S / 20, 0.012, _tau_for_current(I), 0.0)
@@ -156,7 +165,7 @@ def test_sec_2_5_3_current_step_response_fig_2_8():
     assert 0.5e-3 <= t90 - t10 <= 1.5e-3
     assert 0.5e-3 <= t100 <= 2e-3
     overshoot = i.max() / I - 1
-    assert 0.01 <= overshoot <= 0.10
+    assert 0.03 <= overshoot <= 0.08
     assert abs(i[-1] - I) < 1e-6
 
 

@@ -29,8 +29,8 @@ def run(plant, h, T, tau=0.0, every=0.01):
 
 @pytest.mark.parametrize("x0", [(0.1, 0.2, 0.0, 0.0), (0.05, 0.0, 0.0, 0.0), (math.pi - 0.3, 0.2, 0.0, 0.0)])
 def test_halving_the_step_changes_5s_trajectory_below_1e_6_rad(x0):
-    a = run(BicyclePlant(limit_model="none", max_substep=1e-4), 1e-4, 5.0)
-    plant_a, plant_b = BicyclePlant(limit_model="none", max_substep=1e-4), BicyclePlant(limit_model="none", max_substep=5e-5)
+    plant_a = BicyclePlant(limit_model="none", max_substep=1e-4)
+    plant_b = BicyclePlant(limit_model="none", max_substep=5e-5)
     plant_a.reset(*x0)
     plant_b.reset(*x0)
     a, b = run(plant_a, 1e-4, 5.0), run(plant_b, 5e-5, 5.0)
@@ -78,9 +78,10 @@ def reference(limit_model, x0, tau, T):
         for j in (0, 1):
             for side in (1, -1):
                 if not at[j]:
-                    ev = (lambda _, y, j=j, side=side: y[j] - side * LIM[j])
+                    def ev(_, y, j=j, side=side):
+                        return y[j] - side * LIM[j]
                 else:
-                    def ev(_, y, j=j, at=tuple(at)):
+                    def ev(_, y, j=j, side=side, at=tuple(at)):
                         free_acc = model.accelerations(y, tau)
                         if limit_model == "contact":
                             other = (0, at[1]) if j == 0 else (at[0], 0)
@@ -112,7 +113,7 @@ def reference(limit_model, x0, tau, T):
     def x_at(times):
         """The reference state at the given times, from each segment's dense output."""
         k = np.minimum(np.searchsorted(ends, times), len(pieces) - 1)
-        return np.array([pieces[i](s) for i, s in zip(k, times)])
+        return np.array([pieces[i](s) for i, s in zip(k, times, strict=True)])
 
     return x_at
 

@@ -1,36 +1,38 @@
 """Every scenario against its reference trace (tests/reference), its outcome and its numbers.
 
-The 1 kHz scenarios run in full through the FMUs and the master. The thesis-timing ones,
-sampled at 1.25–100 µs, cost 10–800 times more ticks: they run through the FMUs for a short
-window (the same model code as the direct simulation, held to 1e-9 below) and in full
-through the direct simulation. The full runs below 100 µs of the figures other than those
-the thesis-timing work singles out are in `make test-slow`, with the period-halving check.
+Every scenario runs in full through the direct simulation (the batch engine where it compiles
+the strategy: the scalar path's numbers to the last bit, tests/test_batch.py) and through the
+FMUs and the master: in full for FMU_FULL, which covers both systems, every strategy, both limit
+models and the push, and for a window (at most 0.5 s and FMU_WINDOW_STEPS base steps) for the
+others; the FMUs run the same model code as the direct simulation, held to 1e-9 below. Every
+scenario in full through the FMUs, the full runs below 100 µs of the figures other than those the
+thesis-timing work singles out, and the period-halving check are in `make test-slow`.
 """
 
 import numpy as np
 import pytest
 
+from controller.batch import STRATEGIES_COMPILED
+from orchestrator.batch import simulate_batch
 from orchestrator.compare import outcome_problems, trace_deviations
 from orchestrator.references import read_reference
 from orchestrator.report import changed
 from orchestrator.run import simulate
 from orchestrator.scenario import load_scenario, scenario_names
 
-#: Scenarios with a base step at least this long run in full through the FMUs. [s]
-FMU_FULL_BASE = 1e-3
-#: The finer ones run through the FMUs for this many base steps, in whole output intervals, at most 0.1 s.
+#: Scenarios that run in full through the FMUs in `make test`: the six strategies, with and without
+#: the thesis's limits, the push (the motor system: `default` below, for 2 s, and in tests/test_libcosim_ssp.py).
+FMU_FULL = ("fig4_04_1khz", "fig4_07_1khz", "fig4_18b_1khz", "fig4_23_1khz", "fig4_24_1khz", "fig4_30_1khz",
+            "swingup")
+#: Scenarios run for 2 s both ways and held to 1e-9.
+AGREE_1E_9 = ("default", "fig4_24_1khz", "fig4_30")
+#: The others run through the FMUs for this many base steps at most, in whole output intervals, at most 0.5 s.
 FMU_WINDOW_STEPS = 10_000
+FMU_WINDOW = 0.5  # [s]
 #: Scenarios with a base step shorter than this run in full through the direct path only in `make test-slow`,
 #: except the figures the thesis-timing work reproduces. [s]
 SLOW_BELOW_BASE = 1e-4
 FULL_IN_FAST_SUITE = ("fig4_07", "fig4_09", "fig4_27", "fig4_28", "fig4_36_tuned", "fig4_37_tuned")
-
-
-def _fine(name):
-    return load_scenario(name).rates.base < FMU_FULL_BASE
-
-
-FINE = [n for n in scenario_names() if _fine(n)]
 
 
 def _check(name, rows, whole_run):
@@ -42,17 +44,36 @@ def _check(name, rows, whole_run):
     return problems
 
 
-@pytest.mark.parametrize("name", scenario_names())
-def test_co_simulation_matches_reference(name, fmu_dir):
+def _co_simulation_problems(name, fmu_dir, whole_run):
     scenario = load_scenario(name)
     assert "outcome" in scenario.regression, "nothing checked"
-    whole_run = not _fine(name)
     if not whole_run:
         out = scenario.rates.output
-        scenario.stop_time = out * max(1, min(round(0.1 / out), int(FMU_WINDOW_STEPS * scenario.rates.base / out)))
-    rows = simulate(scenario, fmu_dir=fmu_dir)
-    problems = _check(name, rows, whole_run)
+        steps = min(round(FMU_WINDOW / out), int(FMU_WINDOW_STEPS * scenario.rates.base / out))
+        scenario.stop_time = min(scenario.stop_time, out * max(1, steps))
+    return _check(name, simulate(scenario, fmu_dir=fmu_dir), whole_run)
+
+
+@pytest.mark.parametrize("name", scenario_names())
+def test_co_simulation_matches_reference(name, fmu_dir):
+    problems = _co_simulation_problems(name, fmu_dir, whole_run=name in FMU_FULL)
     assert not problems, f"{name}: " + "; ".join(problems)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", [n for n in scenario_names() if n not in FMU_FULL])
+def test_co_simulation_in_full_matches_reference_outcome_and_numbers(name, fmu_dir):
+    problems = _co_simulation_problems(name, fmu_dir, whole_run=True)
+    assert not problems, f"{name}: " + "; ".join(problems)
+
+
+def test_the_fmus_run_in_full_cover_strategies_limits_systems_and_the_push():
+    scenarios = [load_scenario(n) for n in FMU_FULL]
+    assert {s.params["controller"]["strategy"] for s in scenarios} == set(range(1, 7))
+    used = {load_scenario(n).params["plant"]["limit_model"] for n in scenario_names()}
+    assert {s.params["plant"]["limit_model"] for s in scenarios} == used
+    assert any(s.disturbance.duration > 0 for s in scenarios)
+    assert {load_scenario(n).system for n in (*FMU_FULL, *AGREE_1E_9)} == {"ideal", "motor"}
 
 
 def _marks(name):
@@ -60,9 +81,19 @@ def _marks(name):
     return pytest.mark.slow if slow else ()
 
 
-@pytest.mark.parametrize("name", [pytest.param(n, marks=_marks(n)) for n in FINE])
-def test_thesis_timing_direct_run_matches_reference_outcome_and_numbers(name):
-    rows = simulate(load_scenario(name), direct=True)
+def _direct_rows(scenario):
+    """The direct simulation's rows: through the batch engine, which repeats the scalar path to the
+    last bit (tests/test_batch.py) some 20-80 times faster, for the strategies it compiles."""
+    setup = scenario.to_setup()
+    if setup.controller.strategy not in STRATEGIES_COMPILED:
+        return simulate(scenario, direct=True)
+    _, (rows,) = simulate_batch([setup], traces=True)
+    return rows
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=_marks(n)) for n in scenario_names()])
+def test_direct_run_matches_reference_outcome_and_numbers(name):
+    rows = _direct_rows(load_scenario(name))
     problems = _check(name, rows, whole_run=True)
     assert not problems, f"{name}: " + "; ".join(problems)
 
@@ -99,7 +130,7 @@ def test_a_wrong_outcome_or_number_is_reported():
     assert len(problems) == 2 and "ends 'balanced'" in problems[0] and number in problems[1]
 
 
-@pytest.mark.parametrize("name", ["default", "fig4_24_1khz", "fig4_30"])
+@pytest.mark.parametrize("name", AGREE_1E_9)
 def test_direct_and_co_simulation_agree_to_1e_9(name, fmu_dir):
     """Same scenario, same rates: the FMUs run the same model code as the direct simulation."""
     scenario = load_scenario(name)

@@ -128,15 +128,16 @@ def test_bad_sweeps_are_refused_before_anything_runs(call, message):
         call(_scenario())
 
 
-def test_commands_write_their_tables_and_plots(tmp_path, capsys):
+def test_commands_write_their_tables_and_plots(tmp_path, capsys, client):
+    scheduler = client.scheduler.address  # the tests' local cluster, instead of one per command
     assert main(["roa", "fig4_04_1khz", "--theta-b-deg=-0.9:0.3:2", "--theta-p-deg", "1.2", "--stop-time", "3",
-                 "--workers", "2", "--out", str(tmp_path)]) == 0
+                 "--scheduler", scheduler, "--out", str(tmp_path)]) == 0
     header = (tmp_path / "roa.csv").read_text().splitlines()[0]
     assert header == "theta_b_deg,theta_p_deg,omega_b,omega_p,balanced,time_to_balance,peak_tau,error"
     assert (tmp_path / "roa.png").stat().st_size > 5000
     assert "1 of 2 runs balanced (50.0 %)" in capsys.readouterr().out
-    assert main(["sweep", "fig4_04_1khz", "--vary", "controller.kp=500:700:2", "--stop-time", "0.5", "--workers", "2",
-                 "--out", str(tmp_path)]) == 0
+    assert main(["sweep", "fig4_04_1khz", "--vary", "controller.kp=500:700:2", "--stop-time", "0.5",
+                 "--scheduler", scheduler, "--out", str(tmp_path)]) == 0
     assert (tmp_path / "sweep.csv").read_text().startswith("controller_kp,balanced,time_to_balance,peak_tau,final_")
     assert (tmp_path / "sweep.png").is_file()
     assert main(["sweep", "fig4_04_1khz", "--spread", "plant.m_b=5%", "--out", str(tmp_path)]) == 2
@@ -166,8 +167,12 @@ def test_a_started_dask_scheduler_and_worker_give_the_local_result(tmp_path):
             client.wait_for_workers(1, timeout=30)
         scenario = _scenario(1.0)
         remote = sweeps.roa_map(scenario, [0.3, 0.8], [1.0], scheduler=address)
-        local = sweeps.roa_map(scenario, [0.3, 0.8], [1.0], workers=1)  # its own local cluster
-        assert remote.tobytes() == local.tobytes()
+        for row in remote:
+            s = scenario.with_set([f"plant.theta_b0_deg={row['theta_b_deg']}",
+                                   f"plant.theta_p0_deg={row['theta_p_deg']}"])
+            for key, value in sweeps.evaluate(simulate_direct(s.to_setup())).items():
+                assert row[key] == pytest.approx(value, nan_ok=True, rel=0, abs=0), key
+        assert len(remote) == 2
     finally:
         for p in reversed(procs):
             p.terminate()

@@ -66,7 +66,7 @@ def test_one_flight_identifies_the_plant_the_model_does_not_know():
     def at_upright(pi):  # what the balance design reads: m11(0), m12(0), m22, g_b, g_p
         return (pi[0] + 2 * pi[3], pi[1] + pi[3], pi[2], pi[4], pi[5])
 
-    for est, true, nom in zip(at_upright(learned.pi), at_upright(truth), at_upright(prior)):
+    for est, true, nom in zip(at_upright(learned.pi), at_upright(truth), at_upright(prior), strict=True):
         assert abs(est - true) < 0.1 * abs(true - nom), (est, true, nom)   # 90 % of the model's error gone
     A, B = linearize_upright(Acrobot(setup.plant))
     assert np.linalg.eigvals(A - B @ np.array(learned.K)[None, :]).real.max() < -1.0

@@ -138,7 +138,7 @@ class AcrobikeSlave(Fmi2Slave):
 
     def _publish_outputs(self):
         """The model's outputs into _outputs, where the readers find them."""
-        self._outputs.update(zip(self._step_outputs, self._model.outputs()))
+        self._outputs.update(zip(self._step_outputs, self._model.outputs(), strict=True))
 
     def _describe(self, vr) -> str:
         v = self._by_vr.get(vr)
@@ -186,7 +186,7 @@ class AcrobikeSlave(Fmi2Slave):
         if len(vrs) != len(values):
             raise FmiError(f"{len(vrs)} value references but {len(values)} values")
         checked = []
-        for vr, value in zip(vrs, values):
+        for vr, value in zip(vrs, values, strict=True):
             v = self._lookup(vr, typ)
             self._check_settable(v, vr)
             checked.append((v["name"], self._convert(v, vr, value)))
@@ -213,7 +213,7 @@ class AcrobikeSlave(Fmi2Slave):
             return self._set("Real", vrs, values)
         if len(names) != len(values):
             raise FmiError(f"{len(vrs)} value references but {len(values)} values")
-        for name, value in zip(names, values):
+        for name, value in zip(names, values, strict=True):
             self._values[name] = value
 
     def set_integer(self, vrs, values):
@@ -282,7 +282,7 @@ class AcrobikeSlave(Fmi2Slave):
                     self._fail(f"doStep discarded at t = {t!r} s, h = {h!r} s: output {self._step_outputs[i]} "
                                f"would be {outputs[i]!r}; the FMU stays at its state before the step")
                     return False
-            self._outputs.update(zip(self._step_outputs, outputs))
+            self._outputs.update(zip(self._step_outputs, outputs, strict=True))
             self._time = t + h
             return True
         except Exception as exc:  # noqa: BLE001 - an escaping exception would be fmi2Error, not Discard
@@ -310,7 +310,7 @@ class AcrobikeSlave(Fmi2Slave):
         """Decode and check state bytes: (time, values, restored model); FmiError if not this FMU's."""
         time, numbers, model_state = self._decode_state(bytes(data))
         values = {}
-        for v, x in zip(self._state_variables, numbers):
+        for v, x in zip(self._state_variables, numbers, strict=True):
             values[v["name"]] = x if v["type"] == "Real" else (bool(x) if v["type"] == "Boolean" else int(x))
         try:
             if values == self._values and self._model is not None:

@@ -24,7 +24,7 @@ def _gains(v, prefix):
     if not v[f"design_{prefix}"]:
         return given
     nominal = getattr(Supervisor(ControllerParams(), PlantParams()), prefix)
-    for i, (k, start) in enumerate(zip(given, nominal), 1):
+    for i, (k, start) in enumerate(zip(given, nominal, strict=True), 1):
         if k != start:
             raise StepError(f"{prefix}_{i} = {k!r} is set but design_{prefix} is true, so it would be ignored; "
                             f"set design_{prefix} false to use {prefix}_1..{prefix}_4")

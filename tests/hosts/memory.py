@@ -22,7 +22,7 @@ for name in NAMES:
     f.freeInstance()
     h = 1e-4 if name == "DCMotorDrive" else 1e-3
 
-    def cycle():
+    def cycle(f=f, h=h):
         f.instantiate()
         f.setupExperiment(startTime=0.0)
         f.enterInitializationMode()
