@@ -1,7 +1,8 @@
 """The three FMUs (BicycleAcrobot, DCMotorDrive, Supervisor): build, staleness, host support.
 
-``build_all(out_dir)``, ``is_stale(out_dir)``, ``host_env_lines()``, ``Fmu`` (an fmpy wrapper), ``FMU_NAMES``
-and ``DEFAULT_OUT``; ``python -m fmus.build [--out DIR]``.
+``build_all(out_dir)``, ``is_stale(out_dir)``, ``host_env_lines()``, ``Fmu`` (the fmpy wrapper of the
+master, the tests and the tools) and its ``FmuError``, ``FMU_NAMES`` and ``DEFAULT_OUT``;
+``python -m fmus.build [--out DIR]``.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import importlib
 
 _EXPORTS = {
     "DEFAULT_OUT": "build", "FMU_NAMES": "build", "build_all": "build", "is_stale": "build",
-    "Fmu": "host", "host_env_lines": "host",
+    "Fmu": "host", "FmuError": "host", "host_env_lines": "host",
 }
 __all__ = sorted(_EXPORTS)
 

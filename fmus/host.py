@@ -9,7 +9,10 @@ import sys
 import sysconfig
 import tempfile
 import zipfile
+from ctypes import c_double, c_int, c_size_t, c_uint, c_void_p
 from pathlib import Path
+
+from fmpy.fmi1 import FMICallException
 
 STATUS_NAMES = ("OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING")
 
@@ -74,11 +77,43 @@ def make_callbacks(sink: list):
     return cb
 
 
+class FmuError(FMICallException):
+    """An FMU refused a call: the text names the instance, the call, the status and the FMU's logged reason.
+
+    A subclass of fmpy's ``FMICallException`` (``function``, ``status``), so code that handles fmpy's
+    errors handles these too.
+    """
+
+    def __init__(self, message: str, function: str = "", status: int = 3):
+        super().__init__(function, status)
+        self.args = (message,)
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
 class Fmu:
-    """One fmpy FMU2Slave instance of an FMU file, with captured log messages and by-name access.
+    """One instance of an FMU file on fmpy's FMU2Slave, with its log captured and access by name.
 
     ``Fmu(path, "plant", logging_on=True).init(params)``, ``set(tau=1.0)``, ``step(t, h)``
-    (returns the fmi2Status, 0 OK, 2 Discard), ``get("theta_b")``, ``close()``.
+    (returns the fmi2Status, 0 OK, 2 Discard), ``get("theta_b")``, ``close()``: fmpy's calls, whose
+    errors raise fmpy's ``FMICallException``. For a host loop that makes millions of calls
+    (``orchestrator.master``): ``reader``, ``real_setter`` and ``stepper`` call the FMI functions of
+    the loaded library (``FMU2Slave.dll``, hence ``fmpy<0.4`` in pyproject.toml) through their own
+    ctypes prototypes with preallocated arguments, and ``call`` any FMI function; these raise
+    ``FmuError`` with the FMU's logged reason when the status is worse than warning.
+
+    Parameters
+    ----------
+    path : str or Path
+        The .fmu file.
+    instance_name : str
+        The instance's name, also the first word of each error message.
+    logging_on : bool
+        fmi2Instantiate's loggingOn. Warnings and errors are logged whatever it says.
+    unzip_dir : str or Path, optional
+        An extracted copy to use; by default the file is extracted to a temporary folder that
+        ``close`` removes.
     """
 
     def __init__(self, path, instance_name: str = "instance", *, logging_on: bool = True, unzip_dir=None):
@@ -86,6 +121,7 @@ class Fmu:
         from fmpy.fmi2 import FMU2Slave
 
         self.path = Path(path)
+        self.name = instance_name
         self.md = fmpy.read_model_description(str(path))
         self._own_dir = unzip_dir is None
         if unzip_dir is None:
@@ -98,11 +134,17 @@ class Fmu:
         self.callbacks = make_callbacks(self.log)
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzip_dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
-        self.fmu.instantiate(callbacks=self.callbacks, loggingOn=logging_on)
+        try:
+            self.fmu.instantiate(callbacks=self.callbacks, loggingOn=logging_on)
+        except Exception:  # noqa: BLE001 - fmpy raises a plain Exception when fmi2Instantiate returns NULL
+            self._remove_dir()
+            raise FmuError(f"{instance_name}: fmi2Instantiate failed{self.reason()}", "fmi2Instantiate") from None
+        self._c = c_void_p(self.fmu.component)
         self._closed = False
 
+    # ----- fmpy's calls, by name ----------------------------------------------------------
     def set(self, **values) -> None:
-        """Set variables by name, each with the setter of its declared type."""
+        """Set variables by name, each with fmpy's setter of its declared type."""
         for name, value in values.items():
             v = self.vars[name]
             if v.type == "Real":
@@ -134,24 +176,110 @@ class Fmu:
 
     def step(self, t: float, h: float) -> int:
         """fmi2DoStep; returns the status instead of raising."""
-        from fmpy.fmi1 import FMICallException
-
         try:
             return int(self.fmu.fmi2DoStep(self.fmu.component, t, h, 1))
         except FMICallException as exc:
             return int(exc.status)
 
+    # ----- the library's functions, checked -------------------------------------------------
+    def vr(self, name: str) -> int:
+        """The value reference of variable ``name``; FmuError if the FMU has none of that name."""
+        if name not in self.vars:
+            raise FmuError(f"{self.name} has no variable {name!r}")
+        return self.vars[name].valueReference
+
+    def raw(self, function: str):
+        """The library's FMI function ``function`` with the prototype int(void*, ...): no conversion."""
+        f = self.fmu.dll[function]  # a new function object: fmpy's own prototypes stay as they are
+        f.restype, f.argtypes = c_int, None
+        return f
+
+    def reason(self) -> str:
+        """': <the FMU's last warning or error>' (and the log emptied), or ''."""
+        messages = [m for m in self.log if m[1] != "OK"]
+        self.log.clear()
+        return f": {messages[-1][3]}" if messages else ""
+
+    def check(self, status: int, function: str) -> None:
+        """FmuError naming the call, the status and the FMU's reason if ``status`` is worse than warning."""
+        if status > 1:
+            label = STATUS_NAMES[status] if 0 <= status < len(STATUS_NAMES) else str(status)
+            raise FmuError(f"{self.name}: {function} returned {label}{self.reason()}", function, status)
+
+    def call(self, function: str, *args) -> None:
+        """One FMI call with ctypes arguments after the instance, its status checked."""
+        self.check(self.raw(function)(self._c, *args), function)
+
+    def set_value(self, name: str, value) -> None:
+        """Set one variable in its declared type (Real, Integer, Boolean), the status checked."""
+        kind = self.vars[name].type if name in self.vars else None
+        vr = (c_uint * 1)(self.vr(name))
+        if kind == "Real":
+            self.call("fmi2SetReal", vr, c_size_t(1), (c_double * 1)(float(value)))
+        elif kind in ("Integer", "Boolean"):
+            self.call(f"fmi2Set{kind}", vr, c_size_t(1), (c_int * 1)(int(value)))
+        else:
+            raise FmuError(f"{self.name}.{name}: unsupported type {kind}")
+
+    def reader(self, names: list[str], out: dict):
+        """A function that reads these outputs into ``out``: one fmi2GetReal and one fmi2GetInteger."""
+        reals = [n for n in names if self.vars[n].type == "Real"]
+        ints = [n for n in names if self.vars[n].type != "Real"]
+        get_real, get_integer, c = self.raw("fmi2GetReal"), self.raw("fmi2GetInteger"), self._c
+        rvr, rval, nr = (c_uint * len(reals))(*map(self.vr, reals)), (c_double * len(reals))(), c_size_t(len(reals))
+        ivr, ival, ni = (c_uint * len(ints))(*map(self.vr, ints)), (c_int * len(ints))(), c_size_t(len(ints))
+        check = self.check
+
+        def read() -> None:
+            if reals:
+                check(get_real(c, rvr, nr, rval), "fmi2GetReal")
+                out.update(zip(reals, rval, strict=True))
+            if ints:
+                check(get_integer(c, ivr, ni, ival), "fmi2GetInteger")
+                out.update(zip(ints, ival, strict=True))
+
+        return read
+
+    def real_setter(self, names: list[str]):
+        """A function that sets these Real variables to a sequence of values in one fmi2SetReal."""
+        set_real, c, check = self.raw("fmi2SetReal"), self._c, self.check
+        vr, n = (c_uint * len(names))(*map(self.vr, names)), c_size_t(len(names))
+        values = (c_double * len(names))()
+
+        def set_reals(new) -> None:
+            values[:] = new
+            check(set_real(c, vr, n, values), "fmi2SetReal")
+
+        return set_reals
+
+    def stepper(self, h: float):
+        """A function ``step(t)``: fmi2DoStep from t over h, the status checked."""
+        do_step, c, check, h_c, yes = self.raw("fmi2DoStep"), self._c, self.check, c_double(h), c_int(1)
+
+        def step(t: float) -> None:
+            status = do_step(c, c_double(t), h_c, yes)
+            if status:
+                check(status, f"fmi2DoStep(t={t!r}, h={h!r})")
+
+        return step
+
     def close(self) -> None:
-        """fmi2Terminate and fmi2FreeInstance (once), and remove the unzipped folder if it is this wrapper's."""
+        """fmi2Terminate and fmi2FreeInstance (once), in whatever state the instance is, and remove the
+        unzipped folder if it is this wrapper's."""
         if self._closed:
             return
         self._closed = True
         try:
-            self.fmu.terminate()
+            self.raw("fmi2Terminate")(self._c)
         finally:
-            self.fmu.fmi2FreeInstance(self.fmu.component)
-            if self._own_dir:
-                shutil.rmtree(self.unzip_dir, ignore_errors=True)
+            free = self.fmu.dll["fmi2FreeInstance"]
+            free.restype, free.argtypes = None, None
+            free(self._c)
+            self._remove_dir()
+
+    def _remove_dir(self) -> None:
+        if self._own_dir:
+            shutil.rmtree(self.unzip_dir, ignore_errors=True)
 
     def __enter__(self):
         return self

@@ -17,9 +17,8 @@ import numpy as np
 
 from controller import ControllerParams, Supervisor
 from motor import DCMotorDrive, MotorParams
-from plant import BicyclePlant, PlantParams
+from plant import BicyclePlant, PlantParams, Pulse
 
-from plant import Pulse
 from .interrupt import Interrupted
 
 RECORD_DTYPE = np.dtype(
@@ -39,6 +38,23 @@ RECORD_DTYPE = np.dtype(
         ("v_a", "f8"),
     ]
 )
+
+
+#: Where each value of a row comes from in a system of FMUs, as instance.variable (``record``'s
+#: arguments after t): an input (plant.tau) records what the system connects to it, a variable of an
+#: instance the system does not have records 0, and None is the push, which the plant's parameters set.
+RECORD_SOURCES = {
+    "theta_b": "plant.theta_b", "theta_p": "plant.theta_p", "omega_b": "plant.omega_b", "omega_p": "plant.omega_p",
+    "tau": "plant.tau", "tau_ref": "controller.tau_ref", "tau_d": None, "mode": "controller.mode",
+    "at_limit_b": "plant.at_limit_b", "at_limit_p": "plant.at_limit_p", "i_a": "motor.i_a", "v_a": "motor.v_a",
+}
+
+
+def record(t, theta_b, theta_p, omega_b, omega_p, tau, tau_ref, tau_d, mode, at_limit_b, at_limit_p, i_a, v_a):
+    """One row of RECORD_DTYPE: the plant's state at t (angles in degrees) and what acts on it over the
+    plant step from t. The direct simulation and the master record through it."""
+    return (t, math.degrees(theta_b), math.degrees(theta_p), omega_b, omega_p, tau, tau_ref, tau_d, mode,
+            at_limit_b, at_limit_p, i_a, v_a)
 
 
 def base_steps(duration: float, base: float, what: str) -> int:
@@ -172,8 +188,8 @@ def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> 
         if k % n_out == 0:
             if stop is not None and stop():
                 raise Interrupted(t)
-            rows[r] = (t, math.degrees(x[0]), math.degrees(x[1]), x[2], x[3], tau, tau_ref, tau_d, ctrl.mode,
-                       plant.at_limit_b, plant.at_limit_p, i_a, v_a)
+            rows[r] = record(t, x[0], x[1], x[2], x[3], tau, tau_ref, tau_d, ctrl.mode, plant.at_limit_b,
+                             plant.at_limit_p, i_a, v_a)
             r += 1
         if k < n_steps and k % n_plant == 0:
             plant.step(h_plant, tau, tau_d)

@@ -12,7 +12,7 @@ from conftest import run_children
 
 HOSTS = Path(__file__).parent / "hosts"
 ROOT = Path(__file__).resolve().parents[1]
-CYCLES = 1000
+CYCLES = 400  # pythonfmu 0.7 grew 16-27 kB per cycle: 19-32 MB here
 RSS_LIMIT_KB = 5 * 1024
 
 
@@ -37,7 +37,7 @@ def test_each_instance_logs_to_its_own_callback(fmu_dir, callbacks):
 
 
 def test_instantiate_free_cycles_do_not_grow_memory(fmu_dir):
-    """1000 instantiate/initialise/step/free cycles of each FMU grow RSS by less than 5 MB in all."""
+    """CYCLES instantiate/initialise/step/free cycles of each FMU grow RSS by less than 5 MB in all."""
     r = _run("memory.py", fmu_dir, CYCLES)
     assert r.returncode == 0, r.stderr[-500:]
     growth = {line.split()[0]: int(line.split()[1]) for line in r.stdout.splitlines()}

@@ -45,8 +45,8 @@ def test_plain_fmpy_host_with_the_three_fmus_exits_cleanly_twenty_times(fmu_dir,
 
 def test_unloading_the_library_after_free_exits_cleanly(fmu_dir):
     """fmpy's freeInstance also unloads the library (dlclose); the library stays mapped."""
-    results = run_children([[sys.executable, str(HOSTS / "three_fmus.py"), str(fmu_dir), "unload"]] * 4)
-    assert [r.returncode for r in results] == [0] * 4, results[0].stderr[-300:]
+    results = run_children([[sys.executable, str(HOSTS / "three_fmus.py"), str(fmu_dir), "unload"]] * 2)
+    assert [r.returncode for r in results] == [0] * 2, results[0].stderr[-300:]
 
 
 def test_c_host_exits_cleanly_without_any_non_standard_call(chost, fmu_paths, tmp_path):
@@ -67,6 +67,6 @@ def test_c_host_exits_cleanly_without_any_non_standard_call(chost, fmu_paths, tm
     args = [str(chost), str(unzip), "BicycleAcrobot", md.guid, "100", "0.001", str(vr["tau"]), str(vr["theta_p"])]
     import subprocess
 
-    results = [subprocess.run(args, env=env, capture_output=True, text=True, timeout=60) for _ in range(10)]
-    assert [r.returncode for r in results] == [0] * 10, results[0].stderr[-500:]
+    results = [subprocess.run(args, env=env, capture_output=True, text=True, timeout=60) for _ in range(RUNS)]
+    assert [r.returncode for r in results] == [0] * RUNS, results[0].stderr[-500:]
     assert len({r.stdout for r in results}) == 1

@@ -25,11 +25,12 @@ def installed(tmp_path_factory):
                     "-w", str(wheels), str(ROOT)], check=True, capture_output=True)
     (wheel,) = wheels.glob("acrobike-*.whl")
     env_dir = tmp / "venv"
-    venv.EnvBuilder(with_pip=True).create(env_dir)   # its own pip, so that scripts start its python
+    venv.EnvBuilder(with_pip=False).create(env_dir)
     site = Path(sysconfig.get_path("purelib", vars={"base": str(env_dir), "platbase": str(env_dir)}))
     (site / "deps.pth").write_text(sysconfig.get_path("purelib") + "\n")
-    subprocess.run([str(env_dir / "bin" / "python"), "-m", "pip", "install", "--quiet", "--no-deps", "--no-index",
-                    str(wheel)], check=True, capture_output=True)
+    # this environment's pip installs into the venv (--python), so that the scripts start the venv's python
+    subprocess.run([sys.executable, "-m", "pip", "--python", str(env_dir / "bin" / "python"), "install", "--quiet",
+                    "--no-deps", "--no-index", str(wheel)], check=True, capture_output=True)
     work = tmp / "elsewhere"
     work.mkdir()
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "ACROBIKE_FMU_DIR")}

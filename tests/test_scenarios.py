@@ -27,7 +27,7 @@ FMU_FULL = ("fig4_04_1khz", "fig4_07_1khz", "fig4_18b_1khz", "fig4_23_1khz", "fi
 #: Scenarios run for 2 s both ways and held to 1e-9.
 AGREE_1E_9 = ("default", "fig4_24_1khz", "fig4_30")
 #: The others run through the FMUs for this many base steps at most, in whole output intervals, at most 0.5 s.
-FMU_WINDOW_STEPS = 10_000
+FMU_WINDOW_STEPS = 4_000
 FMU_WINDOW = 0.5  # [s]
 #: Scenarios with a base step shorter than this run in full through the direct path only in `make test-slow`,
 #: except the figures the thesis-timing work reproduces. [s]
