@@ -16,7 +16,9 @@ import numpy as np
 from plant import batch as pb
 
 from .params import PFL_INERTIAS, STRATEGIES, U0_MODES
-from .supervisor import _SAMPLE_TOL, MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, Supervisor
+from plant.tolerances import RATIO_TOL
+
+from .supervisor import MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, Supervisor
 
 jit, inline = pb.jit, pb.inline
 
@@ -183,8 +185,8 @@ def sample(C, x, engaged):
 def do_step(C, t, h, x, tau_ref, mode, engaged, n_next):
     """Supervisor.do_step: sample at every n·T in [t, t+h). Returns (τ_ref, mode, engaged, n_next, samples taken)."""
     T = C[SAMPLE_PERIOD]
-    n_first = max(n_next, math.ceil(t / T - _SAMPLE_TOL))
-    n_end = math.ceil((t + h) / T - _SAMPLE_TOL)
+    n_first = max(n_next, math.ceil(t / T - RATIO_TOL))
+    n_end = math.ceil((t + h) / T - RATIO_TOL)
     for _ in range(n_first, n_end):
         tau_ref, mode, engaged = sample(C, x, engaged)
         if math.isnan(tau_ref):

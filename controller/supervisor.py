@@ -6,6 +6,7 @@ import functools
 import math
 
 from plant import Acrobot, PlantParams
+from plant.tolerances import RATIO_TOL
 
 from . import laws
 from .lqr import pfl_lqr, upright_lqr
@@ -19,7 +20,6 @@ MODE_SWING_UP_1 = 1
 MODE_SWING_UP_2 = 2
 MODE_BALANCE = 3
 
-_SAMPLE_TOL = 1e-9
 #: The most samples one ``do_step`` may take: no call runs unbounded.
 MAX_SAMPLES_PER_STEP = 100_000
 
@@ -90,8 +90,8 @@ class Supervisor:
         for i, v in enumerate(x):
             if not math.isfinite(v):
                 raise ValueError(f"input {('theta_b', 'theta_p', 'omega_b', 'omega_p')[i]} must be finite, got {v!r}")
-        n_first = max(self._n_next, math.ceil(t / T - _SAMPLE_TOL))  # first sample instant at or after t
-        n_end = math.ceil((t + h) / T - _SAMPLE_TOL)  # first sample instant at or after t + h
+        n_first = max(self._n_next, math.ceil(t / T - RATIO_TOL))  # first sample instant at or after t
+        n_end = math.ceil((t + h) / T - RATIO_TOL)  # first sample instant at or after t + h
         self._check_samples(h, n_end - n_first)
         for n in range(n_first, n_end):
             self.sample(n * T, x)
@@ -100,7 +100,7 @@ class Supervisor:
 
     def check_step(self, h: float) -> None:
         """ValueError if the first step of length h, from t = 0, would span more than ``MAX_SAMPLES_PER_STEP``."""
-        self._check_samples(h, math.ceil(h / self.params.sample_period - _SAMPLE_TOL))
+        self._check_samples(h, math.ceil(h / self.params.sample_period - RATIO_TOL))
 
     def _check_samples(self, h: float, n: int) -> None:
         if n > MAX_SAMPLES_PER_STEP:

@@ -168,9 +168,9 @@ def motor_spec() -> FmuSpec:
         if f.name == "reflect_rotor_inertia":
             continue
         if f.name == "control_mode":
-            codes = {m: i + 1 for i, m in enumerate(CONTROL_MODES)}
-            s.add("control_mode", "Integer", "parameter", "fixed", codes[defaults.control_mode], None,
-                  f"control mode: {_options(codes)}; {meta['description']} ({meta['source']})", (1, len(codes)))
+            s.add("control_mode", "Integer", "parameter", "fixed", CONTROL_MODES[defaults.control_mode], None,
+                  f"control mode: {_options(CONTROL_MODES)}; {meta['description']} ({meta['source']})",
+                  (min(CONTROL_MODES.values()), max(CONTROL_MODES.values())))
         elif f.name == "feed_forward":
             s.add("feed_forward", "Boolean", "parameter", "fixed", defaults.feed_forward, None,
                   _param_text(meta["description"], meta["source"]))

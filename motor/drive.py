@@ -6,9 +6,10 @@ import math
 from typing import NamedTuple
 
 from .discretize import converter_armature_transition
+from plant.tolerances import RATIO_TOL
+
 from .params import MotorParams
 
-_RATIO_TOL = 1e-9
 _STATE_LEN = 9
 #: The most current-loop samples one ``step`` may span: no call runs unbounded.
 MAX_SAMPLES_PER_STEP = 100_000
@@ -195,14 +196,14 @@ class DCMotorDrive:
             raise ValueError(f"step h = {h!r} s must be finite and > 0")
         if r >= 1.0:
             m = round(r)
-            if abs(r - m) <= _RATIO_TOL * m:
+            if abs(r - m) <= RATIO_TOL * m:
                 if m > MAX_SAMPLES_PER_STEP:
                     raise ValueError(f"a step of {h!r} s spans {m} current-loop samples of T_s = {self._T_s!r} s; "
                                      f"at most {MAX_SAMPLES_PER_STEP} are allowed per step")
                 return m, 1
         else:
             m = round(1.0 / r)
-            if abs(1.0 / r - m) <= _RATIO_TOL * m:
+            if abs(1.0 / r - m) <= RATIO_TOL * m:
                 return 1, m
         raise ValueError(
             f"step h = {h!r} s is neither an integer multiple nor an integer fraction "

@@ -11,7 +11,8 @@ import numpy as np
 from plant.parameterset import ParameterSet
 from plant.parameterset import parameter as _p
 
-CONTROL_MODES = ("current", "voltage")
+#: The drive's control modes and their Integer codes in DCMotorDrive.fmu.
+CONTROL_MODES = {"current": 1, "voltage": 2}
 
 
 @dataclass(frozen=True)
@@ -105,7 +106,7 @@ class MotorParams(ParameterSet):
             )
         if self.control_mode not in CONTROL_MODES:
             raise ValueError(
-                f"MotorParams.control_mode = {self.control_mode!r}, expected one of {CONTROL_MODES}"
+                f"MotorParams.control_mode = {self.control_mode!r}, expected one of {', '.join(CONTROL_MODES)}"
             )
         for name in ("feed_forward", "reflect_rotor_inertia"):
             if not isinstance(getattr(self, name), bool):

@@ -30,17 +30,19 @@ import controller.supervisor
 import motor.drive
 import plant.limits
 import plant.simulator
+import plant.tolerances
 from controller import batch as cb
 from motor import batch as mb
 from plant import batch as pb
 from plant.limits import LIMIT_MODELS
+from plant.tolerances import TIME_TOL
 
 from .direct import RECORD_DTYPE, Setup, build
 from .sweeps import BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW
 
 #: the modules whose functions and constants the compiled engine holds
-COMPILED_MODULES = (pb, cb, mb, plant.limits, plant.simulator, controller.params, controller.supervisor, motor.drive,
-                    sys.modules[__name__])
+COMPILED_MODULES = (pb, cb, mb, plant.limits, plant.simulator, plant.tolerances, controller.params,
+                    controller.supervisor, motor.drive, sys.modules[__name__])
 #: sweeps' criterion of a balanced run (an argument of the engine, not compiled in)
 CRITERION = np.array([BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW])
 
@@ -49,7 +51,6 @@ RESULT_FIELDS = ("balanced", "time_to_balance", "peak_tau", "peak_i_a", "final_t
 (LM, N_STEPS, N_PLANT, N_MOTOR, N_CTRL, N_OUT, N_SUB, HAS_DRIVE, AT_B, AT_P) = range(10)
 #: per trajectory, reals: base step, RK4 sub-step, controller step, pulse, start state
 (H, DT_SUB, H_CTRL, D_MAG, D_START, D_DUR, X0) = range(7)
-_PULSE_TOL = 1e-9
 RAD_TO_DEG = 180.0 / math.pi
 
 
@@ -131,7 +132,7 @@ def _run_one(I, X, P, C, D, ds, criterion, result, trace, keep):
     final_b = final_p = math.nan
     angle_tol, rate_tol, window = criterion[0], criterion[1], criterion[2]
     x_sampled, steady_control = x, False
-    pulse_end = X[D_START] + X[D_DUR] - _PULSE_TOL if X[D_DUR] > 0.0 and X[D_MAG] != 0.0 else -math.inf
+    pulse_end = X[D_START] + X[D_DUR] - TIME_TOL if X[D_DUR] > 0.0 and X[D_MAG] != 0.0 else -math.inf
     for k in range(n_steps + 1):
         t = k * h
         if k < n_steps:
@@ -149,7 +150,7 @@ def _run_one(I, X, P, C, D, ds, criterion, result, trace, keep):
             elif k % n_motor == 0:
                 drive = mb.step(D, drive, tau_ref, x[3])
                 tau, i_a, v_a = mb.torque(D, drive), drive[2], drive[1]
-        tau_d = X[D_MAG] if X[D_DUR] > 0.0 and X[D_START] - _PULSE_TOL <= t < X[D_START] + X[D_DUR] - _PULSE_TOL \
+        tau_d = X[D_MAG] if X[D_DUR] > 0.0 and X[D_START] - TIME_TOL <= t < X[D_START] + X[D_DUR] - TIME_TOL \
             else 0.0
         if k % n_out == 0:
             if keep:
@@ -192,7 +193,7 @@ def _run_one(I, X, P, C, D, ds, criterion, result, trace, keep):
         ttb = 0.0
     else:
         ttb = ((last_out + 1) * n_out) * h
-    result[0] = 1.0 if not math.isnan(ttb) and ttb <= t_last - window + 1e-9 else 0.0
+    result[0] = 1.0 if not math.isnan(ttb) and ttb <= t_last - window + TIME_TOL else 0.0
     result[1], result[2], result[3], result[4], result[5] = ttb, peak_tau, peak_i, final_b, final_p
     return status, r
 

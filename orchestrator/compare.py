@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from plant.tolerances import TIME_TOL
+
 from .numbers import measure, outcome
 
 ANGLES = ("theta_b_deg", "theta_p_deg")
@@ -16,7 +18,7 @@ def trace_deviations(rows: np.ndarray, reference: np.ndarray, tolerance_deg: flo
     """
     if tolerance_deg is None:
         return []
-    if len(rows) != len(reference) or not np.allclose(rows["time"], reference["time"], rtol=0, atol=1e-9):
+    if len(rows) != len(reference) or not np.allclose(rows["time"], reference["time"], rtol=0, atol=TIME_TOL):
         return [f"time grids differ: {len(rows)} rows vs {len(reference)} in the reference"]
     problems = []
     for name in ANGLES:

@@ -18,6 +18,7 @@ import numpy as np
 from controller import ControllerParams, Supervisor
 from motor import DCMotorDrive, MotorParams
 from plant import BicyclePlant, PlantParams, Pulse
+from plant.tolerances import RATIO_TOL
 
 from .interrupt import Interrupted
 
@@ -62,7 +63,7 @@ def base_steps(duration: float, base: float, what: str) -> int:
     if not (math.isfinite(duration) and duration > 0.0):
         raise ValueError(f"{what} must be > 0 s, got {duration!r}")
     n = round(duration / base)
-    if n < 1 or abs(n * base - duration) > 1e-9 * duration:
+    if n < 1 or abs(n * base - duration) > RATIO_TOL * duration:
         raise ValueError(f"{what} {duration!r} s is not an integer multiple of the base step {base!r} s")
     return n
 

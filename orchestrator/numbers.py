@@ -16,6 +16,7 @@ from typing import Callable
 import numpy as np
 
 from controller import MODE_BALANCE
+from plant.tolerances import TIME_TOL
 
 #: The thesis's limits (Table 2.1 / Fig. 3.5): the bicycle rests on ±30°.
 _LIMIT_B_DEG = 30.0
@@ -109,9 +110,9 @@ def measure(rows: np.ndarray, name: str, after: float | None = None, before: flo
         raise ValueError(f"unknown number {name!r}; known: {', '.join(NUMBERS)}")
     keep = np.ones(len(rows), dtype=bool)
     if after is not None:
-        keep &= rows["time"] >= after - 1e-9
+        keep &= rows["time"] >= after - TIME_TOL
     if before is not None:
-        keep &= rows["time"] <= before + 1e-9
+        keep &= rows["time"] <= before + TIME_TOL
     if not keep.any():
         raise ValueError(f"no recorded instant in the window [{after}, {before}] s")
     return NUMBERS[name][1](rows[keep])

@@ -20,11 +20,10 @@ from typing import Any
 
 from controller import PLANT_MODEL_FIELDS as MODEL_FIELDS
 from controller import PFL_INERTIAS, STRATEGIES, U0_MODES, ControllerParams
-from motor import CONTROL_MODES as _MOTOR_MODES
-from motor import MotorParams
+from motor import CONTROL_MODES, MotorParams
 from plant import LIMIT_MODELS, PlantParams
+from plant.parameterset import option_name
 
-CONTROL_MODES = {name: i + 1 for i, name in enumerate(_MOTOR_MODES)}  # codes as in DCMotorDrive.fmu
 INSTANCE_FMUS = {"plant": "BicycleAcrobot", "motor": "DCMotorDrive", "controller": "Supervisor"}
 #: the plant FMU's parameters that are not PlantParams fields; the push is the scenario's [disturbance]
 DISTURBANCE_NAMES = {f"disturbance_{field}": field for field in ("magnitude", "start", "duration")}
@@ -95,10 +94,6 @@ def resolve_name(instance: str, name: str, value: Any) -> tuple[str, Any]:
     return base, checked_value(instance, base, math.radians(value))
 
 
-def _by_code(codes: dict[str, int], value: Any) -> str:
-    return next(name for name, code in codes.items() if code == value)
-
-
 def _complete(instance: str, values: dict[str, Any]) -> dict[str, Any]:
     """The start values of the FMU, updated by ``values``."""
     out = {n: v["start"] for n, v in parameters(instance).items()}
@@ -111,13 +106,14 @@ def plant_from(values: dict[str, Any]) -> tuple[PlantParams, str, tuple, float]:
     v = _complete("plant", values)
     phys = {k: x for k, x in v.items() if k not in PLANT_EXTRA}
     x0 = tuple(float(v[k]) for k in ("theta_b0", "theta_p0", "omega_b0", "omega_p0"))
-    return PlantParams.from_dict(phys), _by_code(LIMIT_MODELS, v["limit_model"]), x0, float(v["max_substep"])
+    limit_model = option_name(LIMIT_MODELS, v["limit_model"], "limit_model")
+    return PlantParams.from_dict(phys), limit_model, x0, float(v["max_substep"])
 
 
 def motor_from(values: dict[str, Any]) -> MotorParams:
     """MotorParams from motor parameters (FMU names and codes)."""
     v = _complete("motor", values)
-    v["control_mode"] = _by_code(CONTROL_MODES, v["control_mode"])
+    v["control_mode"] = option_name(CONTROL_MODES, v["control_mode"], "control_mode")
     return MotorParams.from_dict(v)
 
 
@@ -129,7 +125,7 @@ def controller_from(values: dict[str, Any]) -> tuple[ControllerParams, PlantPara
     for prefix in ("K", "K_pfl"):
         gains = tuple(float(args.pop(f"{prefix}_{i}")) for i in range(1, 5))
         args[prefix] = None if args.pop(f"design_{prefix}") else gains
-    args["strategy"] = _by_code(STRATEGIES, args["strategy"])
-    args["u0_mode"] = _by_code(U0_MODES, args["u0_mode"])
-    args["pfl_inertia"] = _by_code(PFL_INERTIAS, args["pfl_inertia"])
+    args["strategy"] = option_name(STRATEGIES, args["strategy"], "strategy")
+    args["u0_mode"] = option_name(U0_MODES, args["u0_mode"], "u0_mode")
+    args["pfl_inertia"] = option_name(PFL_INERTIAS, args["pfl_inertia"], "pfl_inertia")
     return ControllerParams.from_dict(args), model

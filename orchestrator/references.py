@@ -16,6 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
+from plant.tolerances import TIME_TOL
+
 from .direct import simulate_direct
 from .scenario import load_scenario, scenario_names
 
@@ -42,7 +44,7 @@ def reference_path(name: str, folder: Path = REFERENCE_DIR) -> Path:
 def write_reference(path: Path, rows: np.ndarray, output_interval: float) -> Path:
     """Keep the angles of ``rows`` (float32) and the output interval of their time grid 0, Δ, 2Δ, … [s]."""
     path = Path(path)
-    if not np.allclose(rows["time"], np.arange(len(rows)) * output_interval, rtol=0, atol=1e-9):
+    if not np.allclose(rows["time"], np.arange(len(rows)) * output_interval, rtol=0, atol=TIME_TOL):
         raise ValueError(f"{path.name}: the rows are not on the grid of the output interval {output_interval!r} s")
     path.parent.mkdir(parents=True, exist_ok=True)
     np.savez_compressed(path, output_interval=np.float64(output_interval),

@@ -23,6 +23,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from plant.tolerances import TIME_TOL
+
 from . import recording
 from .numbers import wrap_deg
 from .parameters import parameters, si_name
@@ -85,7 +87,7 @@ def evaluate(rows: np.ndarray) -> dict[str, float]:
         angles [deg], error (0).
     """
     t = time_to_balance(rows)
-    return {"balanced": int(not math.isnan(t) and t <= rows["time"][-1] - BALANCE_WINDOW + 1e-9),
+    return {"balanced": int(not math.isnan(t) and t <= rows["time"][-1] - BALANCE_WINDOW + TIME_TOL),
             "time_to_balance": t, "peak_tau": float(np.abs(rows["tau"]).max()),
             "peak_i_a": float(np.abs(rows["i_a"]).max()),
             "final_theta_b_deg": float(wrap_deg(rows["theta_b_deg"][-1])),

@@ -5,8 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-#: Edges of the pulse within this distance of a time count as reached there [s].
-EDGE_TOL = 1e-9
+from .tolerances import TIME_TOL
 
 
 @dataclass(frozen=True)
@@ -36,7 +35,7 @@ class Pulse:
 
     def __call__(self, t: float) -> float:
         """τd at time t [N m]."""
-        if self.duration > 0.0 and self.start - EDGE_TOL <= t < self.start + self.duration - EDGE_TOL:
+        if self.duration > 0.0 and self.start - TIME_TOL <= t < self.start + self.duration - TIME_TOL:
             return self.magnitude
         return 0.0
 
@@ -45,7 +44,7 @@ class Pulse:
         push acts from its start to its end whatever the step; one piece (h, τd(t)) otherwise."""
         if self.duration <= 0.0:
             return [(h, 0.0)]
-        cuts = [e for e in (self.start, self.start + self.duration) if t + EDGE_TOL < e < t + h - EDGE_TOL]
+        cuts = [e for e in (self.start, self.start + self.duration) if t + TIME_TOL < e < t + h - TIME_TOL]
         if not cuts:
             return [(h, self(t))]
         bounds = [t, *cuts, t + h]

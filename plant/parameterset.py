@@ -40,6 +40,30 @@ def parameter(default: Any, unit: str, description: str, source: str = "",
     return field(default=default, metadata=meta)
 
 
+def option_name(codes: Mapping[str, int], code: Any, what: str) -> str:
+    """The name of option ``code`` in ``codes`` (name → Integer code, as the FMUs declare them).
+
+    Parameters
+    ----------
+    codes : Mapping[str, int]
+        An option table: ``plant.LIMIT_MODELS``, ``motor.CONTROL_MODES``, ``controller.STRATEGIES`` …
+    code : int
+        The Integer value.
+    what : str
+        The parameter's name for the message.
+
+    Returns
+    -------
+    str
+        The option's name; ValueError listing the choices if ``code`` is none of them.
+    """
+    for name, value in codes.items():
+        if value == code and not isinstance(code, bool):
+            return name
+    choices = ", ".join(f"{value} {name}" for name, value in sorted(codes.items(), key=lambda item: item[1]))
+    raise ValueError(f"parameter {what} must be one of {choices}; got {code!r}")
+
+
 class ParameterSet:
     """from_dict, with_, as_dict and field_info for a frozen dataclass of ``parameter`` fields.
 

@@ -7,6 +7,7 @@ import math
 from .dynamics import Acrobot
 from .limits import LIMIT_LAWS, LIMIT_MODELS
 from .params import PlantParams
+from .tolerances import RATIO_TOL
 
 _MAX_EVENTS_PER_SUBSTEP = 8
 #: Bounds of ``max_substep`` [s] and the most RK4 sub-steps one ``step`` may take: no call runs unbounded.
@@ -136,7 +137,7 @@ class BicyclePlant:
 
     def substeps(self, h: float) -> tuple[int, float]:
         """(n, h/n): the equal RK4 sub-steps of a step h, n = ceil(h/max_substep); ValueError above the bound."""
-        n = max(1, math.ceil(h / self.max_substep - 1e-9))
+        n = max(1, math.ceil(h / self.max_substep - RATIO_TOL))
         if n > MAX_SUBSTEPS_PER_STEP:
             raise ValueError(f"a step of {h!r} s would need {n} RK4 sub-steps of at most max_substep = "
                              f"{self.max_substep!r} s; at most {MAX_SUBSTEPS_PER_STEP} are allowed per step")

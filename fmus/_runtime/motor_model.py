@@ -9,7 +9,6 @@ from .slave import option
 FMU_ONLY = ("control_mode", "feed_forward")
 NOT_EXPOSED = ("reflect_rotor_inertia",)
 CALCULATED = ("reflected_inertia", "R_a", "phi_m", "k", "K_p", "T_i")
-_MODE_NAMES = {i + 1: m for i, m in enumerate(CONTROL_MODES)}
 _FIELDS = [f.name for f in MotorParams.__dataclass_fields__.values() if f.name not in FMU_ONLY + NOT_EXPOSED]
 _OUTPUTS = {
     "tau": lambda d: d.tau,
@@ -25,7 +24,7 @@ class Model:
     OUTPUTS = ("tau", "i_a", "v_a", "omega_m")
 
     def __init__(self, v):
-        control_mode = option(v, "control_mode", _MODE_NAMES)
+        control_mode = option(v, "control_mode", CONTROL_MODES)
         params = MotorParams(**{name: v[name] for name in _FIELDS}, control_mode=control_mode,
                              feed_forward=bool(v["feed_forward"]))
         self.drive = DCMotorDrive(params)

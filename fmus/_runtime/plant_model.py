@@ -5,7 +5,6 @@ from __future__ import annotations
 from .plant import LIMIT_MODELS, BicyclePlant, PlantParams, Pulse
 from .slave import option
 
-_LIMIT_NAMES = {code: name for name, code in LIMIT_MODELS.items()}
 _FIELDS = [f[0] for f in PlantParams.field_info()]
 _OUTPUTS = {
     "theta_b": lambda p: p.x[0],
@@ -28,7 +27,7 @@ class Model:
     OUTPUTS = ("theta_b", "theta_p", "omega_b", "omega_p", "energy", "at_limit_b", "at_limit_p")
 
     def __init__(self, v):
-        limit_model = option(v, "limit_model", _LIMIT_NAMES)
+        limit_model = option(v, "limit_model", LIMIT_MODELS)
         params = PlantParams(**{name: v[name] for name in _FIELDS})
         self.plant = BicyclePlant(params, limit_model, v["max_substep"])
         self.plant.reset(v["theta_b0"], v["theta_p0"], v["omega_b0"], v["omega_p0"])

@@ -19,6 +19,9 @@ from pathlib import Path
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
 
+from .plant.parameterset import option_name
+from .plant.tolerances import RATIO_TOL
+
 _TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
 
 #: FMU state layout, little-endian: magic, format version, model identifier, GUID (each a
@@ -36,13 +39,10 @@ class StepError(Exception):
     """A step or an initialisation that must be refused; the message names the variable and value."""
 
 
-def option(values, name: str, names: dict[int, str]) -> str:
-    """The option name for the Integer parameter ``name``; an unknown code raises StepError."""
-    code = values[name]
-    if code not in names:
-        choices = ", ".join(f"{c} {n}" for c, n in sorted(names.items()))
-        raise StepError(f"parameter {name} must be one of {choices}; got {code!r}")
-    return names[code]
+def option(values, name: str, codes: dict[str, int]) -> str:
+    """The option name of the Integer parameter ``name`` (``codes``: name → code); an unknown code raises
+    ValueError listing the choices."""
+    return option_name(codes, values[name], name)
 
 
 _GUIDS: dict[str, str | None] = {}
@@ -260,7 +260,7 @@ class AcrobikeSlave(Fmi2Slave):
             if not (math.isfinite(h) and h > 0.0):
                 self._fail(f"doStep refused: communication step size must be > 0 s, got {h!r}")
                 return False
-            if not math.isfinite(t) or abs(t - self._time) > max(1e-9 * h, 64 * 2.2e-16 * abs(self._time)):
+            if not math.isfinite(t) or abs(t - self._time) > max(RATIO_TOL * h, 64 * 2.2e-16 * abs(self._time)):
                 self._fail(f"doStep refused: step starts at t = {t!r} s, but the FMU is at t = {self._time!r} s")
                 return False
             for name in self._inputs:

@@ -10,9 +10,6 @@ from .slave import StepError, option
 #: design_K with K_1..K_4 and design_K_pfl with K_pfl_1..K_pfl_4.
 REPLACED = ("strategy", "u0_mode", "pfl_inertia", "K", "K_pfl")
 _FIELDS = [f[0] for f in ControllerParams.field_info() if f[0] not in REPLACED]
-_STRATEGY_NAMES = {code: name for name, code in STRATEGIES.items()}
-_U0_NAMES = {code: name for name, code in U0_MODES.items()}
-_PFL_INERTIA_NAMES = {code: name for name, code in PFL_INERTIAS.items()}
 _ACTIVE = {f"{prefix}_active_{i}": (prefix, i - 1) for prefix in ("K", "K_pfl") for i in range(1, 5)}
 
 
@@ -41,9 +38,9 @@ class Model:
     OUTPUTS = ("tau_ref", "mode")
 
     def __init__(self, v):
-        strategy = option(v, "strategy", _STRATEGY_NAMES)
-        u0_mode = option(v, "u0_mode", _U0_NAMES)
-        pfl_inertia = option(v, "pfl_inertia", _PFL_INERTIA_NAMES)
+        strategy = option(v, "strategy", STRATEGIES)
+        u0_mode = option(v, "u0_mode", U0_MODES)
+        pfl_inertia = option(v, "pfl_inertia", PFL_INERTIAS)
         params = ControllerParams(strategy=strategy, u0_mode=u0_mode, pfl_inertia=pfl_inertia, K=_gains(v, "K"),
                                   K_pfl=_gains(v, "K_pfl"), **{name: v[name] for name in _FIELDS})
         model = PlantParams().with_(**{name: v[name] for name in PLANT_MODEL_FIELDS})
