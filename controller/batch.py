@@ -14,10 +14,9 @@ import math
 import numpy as np
 
 from plant import batch as pb
-
-from .params import PFL_INERTIAS, STRATEGIES, U0_MODES
 from plant.tolerances import RATIO_TOL
 
+from .params import PFL_INERTIAS, STRATEGIES, U0_MODES
 from .supervisor import MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, Supervisor
 
 jit, inline = pb.jit, pb.inline

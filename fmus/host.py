@@ -61,8 +61,12 @@ def make_callbacks(sink: list):
     doubling is undone here. Keep the returned object alive as long as the instance.
     """
     from fmpy import calloc, free
-    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
-                           fmi2CallbackLoggerTYPE)
+    from fmpy.fmi2 import (
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+        fmi2CallbackLoggerTYPE,
+    )
 
     def _log(env, instance, status, category, message):
         text = (message or b"").decode("utf-8", "replace").replace("%%", "%")

@@ -17,25 +17,38 @@ import math
 import re
 from dataclasses import dataclass, field, fields
 
-from controller import (BOOLEAN_FIELDS, MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, PFL_INERTIAS,
-                        PLANT_MODEL_FIELDS, STRATEGIES, U0_MODES, ControllerParams, Supervisor)
+from controller import (
+    BOOLEAN_FIELDS,
+    MODE_BALANCE,
+    MODE_SWING_UP_1,
+    MODE_SWING_UP_2,
+    PFL_INERTIAS,
+    PLANT_MODEL_FIELDS,
+    STRATEGIES,
+    U0_MODES,
+    ControllerParams,
+    Supervisor,
+)
+from controller.fmu_values import GAINS
 from controller.supervisor import MAX_SAMPLES_PER_STEP as SUPERVISOR_MAX_SAMPLES
 from motor import CONTROL_MODES, DCMotorDrive, MotorParams
 from motor.drive import MAX_SAMPLES_PER_STEP as DRIVE_MAX_SAMPLES
+from motor.fmu_values import NOT_EXPOSED as MOTOR_NOT_EXPOSED
 from plant import LIMIT_MODELS, BicyclePlant, PlantParams
+from plant.fmu_values import PUSH
 from plant.simulator import MAX_SUBSTEP_BOUNDS, MAX_SUBSTEPS_PER_STEP
 
 #: Bounds of the initial state parameters theta_b0, theta_p0 [rad] and omega_b0, omega_p0 [rad/s].
 ANGLE0_BOUNDS = (-2 * math.pi, 2 * math.pi)
 RATE0_BOUNDS = (-100.0, 100.0)
 #: The plant's push on the bicycle joint (plant.Pulse, thesis Sec. 4.3.2), added to the input tau_d:
-#: (name, unit, description, bounds); a scenario's [disturbance] section sets them.
-DISTURBANCE_PARAMETERS = (
-    ("disturbance_magnitude", "N.m", "push on the bicycle (ground) joint, added to tau_d from disturbance_start "
-     "for disturbance_duration (Sec. 4.3.2)", (-1e4, 1e4)),
-    ("disturbance_start", "s", "time the push begins; a doStep across it is split there", (0.0, 1e9)),
-    ("disturbance_duration", "s", "length of the push, 0: none; a doStep across its end is split there", (0.0, 1e9)),
-)
+#: Pulse field -> (unit, description, bounds); a scenario's [disturbance] section sets them.
+DISTURBANCE_PARAMETERS = {
+    "magnitude": ("N.m", "push on the bicycle (ground) joint, added to tau_d from disturbance_start "
+                  "for disturbance_duration (Sec. 4.3.2)", (-1e4, 1e4)),
+    "start": ("s", "time the push begins; a doStep across it is split there", (0.0, 1e9)),
+    "duration": ("s", "length of the push, 0: none; a doStep across its end is split there", (0.0, 1e9)),
+}
 #: Start values that show each FMU's behaviour when a host runs it alone under its DefaultExperiment
 #: (docs/fmus.md): the plant released 5° off upright, the drive given a 5 N m step, the Supervisor the
 #: default scenario's initial state (0.5°, 1°) inside the LQR region.
@@ -138,7 +151,8 @@ def plant_spec() -> FmuSpec:
             ("omega_p0", 0.0, "rad/s", "initial pendulum rate", RATE0_BOUNDS)):
         s.add(name, "Real", "parameter", "fixed", start, unit,
               f"{text}; a link placed on its limit starts resting there", bounds)
-    for name, unit, text, bounds in DISTURBANCE_PARAMETERS:
+    for name, field_name in PUSH.items():
+        unit, text, bounds = DISTURBANCE_PARAMETERS[field_name]
         s.add(name, "Real", "parameter", "fixed", 0.0, unit, text, bounds)
     params = s.names("parameter")
     s.output_dependencies = {n: [] for n in s.names("output")}
@@ -165,7 +179,7 @@ def motor_spec() -> FmuSpec:
     defaults = MotorParams()
     for f in fields(MotorParams):
         meta = f.metadata
-        if f.name == "reflect_rotor_inertia":
+        if f.name in MOTOR_NOT_EXPOSED:
             continue
         if f.name == "control_mode":
             s.add("control_mode", "Integer", "parameter", "fixed", CONTROL_MODES[defaults.control_mode], None,
@@ -237,7 +251,7 @@ def supervisor_spec() -> FmuSpec:
             s.add(f"{prefix}_active_{i}", "Real", "calculatedParameter", "fixed", None, unit,
                   f"{law} on {x} in use: designed or given (design_{prefix})")
     for name, default, unit, description, source, lo, hi in ControllerParams.field_info():
-        if name in ("strategy", "K", "K_pfl"):
+        if name == "strategy" or name in GAINS:  # strategy above, the gains as design_<gain> and <gain>_i
             continue
         if name == "u0_mode":
             s.add("u0_mode", "Integer", "parameter", "fixed", U0_MODES[default], None,

@@ -5,9 +5,9 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from .discretize import converter_armature_transition
 from plant.tolerances import RATIO_TOL
 
+from .discretize import converter_armature_transition
 from .params import MotorParams
 
 _STATE_LEN = 9

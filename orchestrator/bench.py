@@ -13,8 +13,9 @@ import time
 from pathlib import Path
 
 from plant import Pulse
-from .master import co_simulate
+
 from .direct import simulate_direct
+from .master import co_simulate
 from .run import DEFAULT_FMU_DIR
 from .scenario import load_scenario
 from .ssp import make_ssp

@@ -12,9 +12,21 @@ ANGLES = ("theta_b_deg", "theta_p_deg")
 
 
 def trace_deviations(rows: np.ndarray, reference: np.ndarray, tolerance_deg: float | None) -> list[str]:
-    """Messages for each angle that leaves the band: variable, time, deviation; [] if within.
+    """Messages for each angle that leaves the band around the reference.
 
-    A tolerance of None skips the comparison (scenarios whose path is not reproducible).
+    Parameters
+    ----------
+    rows, reference : ndarray
+        A run's rows and its reference (``references.read_reference``), on the same time grid.
+    tolerance_deg : float or None
+        Half-width of the band [deg]; None skips the comparison (scenarios whose path is not
+        reproducible).
+
+    Returns
+    -------
+    list of str
+        For each angle that leaves the band: variable, time, deviation; [] if both stay within,
+        one message if the time grids differ.
     """
     if tolerance_deg is None:
         return []

@@ -154,16 +154,48 @@ def check_push(pulse: Pulse, h_plant: float) -> None:
 
 
 def simulate_direct(setup: Setup, progress=None, stop=None) -> np.ndarray:
-    """Run the setup in-process; returns a structured array of RECORD_DTYPE rows.
+    """Run the setup in-process: plant, controller and drive stepped as the master steps the FMUs.
 
-    ``progress``, if given, is called with the fraction done from time to time; ``stop``, if
-    given, at each output instant: when it returns true the run ends with Interrupted.
+    Parameters
+    ----------
+    setup : Setup
+        Blocks' parameters, initial state, push, rates and stop time (``Scenario.to_setup``).
+    progress : callable, optional
+        Called with the fraction done (0 to 1) from time to time.
+    stop : callable, optional
+        Called at each output instant; when it returns true the run ends with Interrupted.
+
+    Returns
+    -------
+    ndarray
+        RECORD_DTYPE rows, one per output instant from 0 to the stop time.
+
+    Raises
+    ------
+    ValueError
+        A rate, stop time, step or parameter that does not fit (before the run), or what the
+        models refuse during it (a non-finite torque, say).
     """
     return run_blocks(build(setup), setup.disturbance, progress, stop)
 
 
 def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> np.ndarray:
-    """Step built blocks to the end (simulate_direct without the set-up); the model's errors raise."""
+    """Step built blocks to the end: ``simulate_direct`` without the set-up; the model's errors raise.
+
+    Parameters
+    ----------
+    blocks : Blocks
+        What ``build`` returns.
+    disturbance : plant.Pulse
+        The push on the bicycle joint.
+    progress, stop : callable, optional
+        As in ``simulate_direct``.
+
+    Returns
+    -------
+    ndarray
+        RECORD_DTYPE rows.
+    """
     plant, ctrl, drive = blocks.plant, blocks.controller, blocks.drive
     h, n_plant, n_motor, n_ctrl, n_out, n_steps = (blocks.h, blocks.n_plant, blocks.n_motor, blocks.n_ctrl,
                                                    blocks.n_out, blocks.n_steps)

@@ -23,15 +23,12 @@ from pathlib import Path
 import numpy as np
 
 from fmus.host import Fmu, FmuError
-
 from plant import Pulse
 
 from .direct import RECORD_DTYPE, RECORD_SOURCES, base_steps, record
 from .interrupt import Interrupted
 from .parameters import DISTURBANCE_NAMES
 from .ssp import read_system
-
-
 
 #: An FMU refused a call: the text names the instance, the call, the status and the FMU's message.
 CoSimulationError = FmuError
@@ -97,17 +94,37 @@ class _Instance:
 
 def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3, progress=None,
                 stop=None) -> np.ndarray:
-    """Run the system of an .ssp from 0 to stop_time; returns RECORD_DTYPE rows.
+    """Run the system of an .ssp from 0 to stop_time through its FMUs.
 
     The push on the bicycle is the plant's (its disturbance_* parameters in the system file);
-    the column tau_d records it.
+    the column tau_d records it. The FMUs are freed in every case.
 
-    Every communication step must be an integer multiple of the smallest one, and the
-    output interval and the stop time integer multiples of that base step (ValueError).
-    An FMU call that returns an error status raises CoSimulationError naming the instance,
-    the call, the status and the FMU's logged reason. ``stop``, if given, is called at each
-    output instant; when it returns true the run ends with Interrupted. The FMUs are freed in
-    every case.
+    Parameters
+    ----------
+    ssp_path : Path
+        An .ssp as ``ssp.make_ssp`` writes it: the FMUs, their parameters as ParameterBindings and
+        their communication steps as osp:StepSizeHint. Every step must be an integer multiple of the
+        smallest one (the base step).
+    stop_time : float
+        End of the run [s], an integer multiple of the base step.
+    output_interval : float
+        Time between recorded rows [s], an integer multiple of the base step.
+    progress, stop : callable, optional
+        As in ``direct.simulate_direct``: told the fraction done; asked at each output instant
+        whether to end the run (Interrupted).
+
+    Returns
+    -------
+    ndarray
+        RECORD_DTYPE rows, as ``direct.simulate_direct`` returns them.
+
+    Raises
+    ------
+    ValueError
+        Steps, output interval or stop time that do not fit the base step.
+    CoSimulationError
+        An FMU call returned an error status: the instance, the call, the status and the FMU's
+        logged reason.
     """
     system = read_system(ssp_path)
     base = min(c.step for c in system.components)

@@ -105,7 +105,22 @@ def outcome(rows: np.ndarray) -> str:
 
 
 def measure(rows: np.ndarray, name: str, after: float | None = None, before: float | None = None) -> float:
-    """The number ``name`` of NUMBERS on the rows in [after, before]; ValueError for an unknown name."""
+    """One number of a run, on its rows in [after, before].
+
+    Parameters
+    ----------
+    rows : ndarray
+        RECORD_DTYPE rows.
+    name : str
+        A key of NUMBERS (``peak_abs_tau``, ``lqr_time`` …); ValueError for another.
+    after, before : float, optional
+        The time window [s]; the whole run by default.
+
+    Returns
+    -------
+    float
+        The number, NaN where it does not exist (``lqr_time`` of a run that never balances).
+    """
     if name not in NUMBERS:
         raise ValueError(f"unknown number {name!r}; known: {', '.join(NUMBERS)}")
     keep = np.ones(len(rows), dtype=bool)

@@ -18,16 +18,17 @@ import math
 from functools import cache
 from typing import Any
 
-from controller import PLANT_MODEL_FIELDS as MODEL_FIELDS
-from controller import PFL_INERTIAS, STRATEGIES, U0_MODES, ControllerParams
-from motor import CONTROL_MODES, MotorParams
-from plant import LIMIT_MODELS, PlantParams
-from plant.parameterset import option_name
+from controller import ControllerParams
+from controller.fmu_values import from_fmu_values as controller_values
+from motor import MotorParams
+from motor.fmu_values import from_fmu_values as motor_values
+from plant import PlantParams
+from plant.fmu_values import PUSH
+from plant.fmu_values import from_fmu_values as plant_values
 
 INSTANCE_FMUS = {"plant": "BicycleAcrobot", "motor": "DCMotorDrive", "controller": "Supervisor"}
-#: the plant FMU's parameters that are not PlantParams fields; the push is the scenario's [disturbance]
-DISTURBANCE_NAMES = {f"disturbance_{field}": field for field in ("magnitude", "start", "duration")}
-PLANT_EXTRA = ("limit_model", "theta_b0", "theta_p0", "omega_b0", "omega_p0", "max_substep", *DISTURBANCE_NAMES)
+#: the plant FMU's push parameters -> Pulse fields; a scenario sets them in its [disturbance]
+DISTURBANCE_NAMES = PUSH
 
 
 @cache
@@ -102,30 +103,18 @@ def _complete(instance: str, values: dict[str, Any]) -> dict[str, Any]:
 
 
 def plant_from(values: dict[str, Any]) -> tuple[PlantParams, str, tuple, float]:
-    """(PlantParams, limit model name, initial state, max_substep) from plant parameters."""
-    v = _complete("plant", values)
-    phys = {k: x for k, x in v.items() if k not in PLANT_EXTRA}
-    x0 = tuple(float(v[k]) for k in ("theta_b0", "theta_p0", "omega_b0", "omega_p0"))
-    limit_model = option_name(LIMIT_MODELS, v["limit_model"], "limit_model")
-    return PlantParams.from_dict(phys), limit_model, x0, float(v["max_substep"])
+    """(PlantParams, limit model name, initial state, max_substep) from plant parameters
+    (``plant.fmu_values``, the FMU's own mapping)."""
+    plant = plant_values(_complete("plant", values))
+    return plant.params, plant.limit_model, plant.x0, plant.max_substep
 
 
 def motor_from(values: dict[str, Any]) -> MotorParams:
-    """MotorParams from motor parameters (FMU names and codes)."""
-    v = _complete("motor", values)
-    v["control_mode"] = option_name(CONTROL_MODES, v["control_mode"], "control_mode")
-    return MotorParams.from_dict(v)
+    """MotorParams from motor parameters (``motor.fmu_values``, the FMU's own mapping)."""
+    return motor_values(_complete("motor", values))
 
 
 def controller_from(values: dict[str, Any]) -> tuple[ControllerParams, PlantParams]:
-    """(ControllerParams, the controller's PlantParams model) from controller parameters."""
-    v = _complete("controller", values)
-    model = PlantParams.from_dict({k: x for k, x in v.items() if k in MODEL_FIELDS})
-    args = {k: x for k, x in v.items() if k not in MODEL_FIELDS}
-    for prefix in ("K", "K_pfl"):
-        gains = tuple(float(args.pop(f"{prefix}_{i}")) for i in range(1, 5))
-        args[prefix] = None if args.pop(f"design_{prefix}") else gains
-    args["strategy"] = option_name(STRATEGIES, args["strategy"], "strategy")
-    args["u0_mode"] = option_name(U0_MODES, args["u0_mode"], "u0_mode")
-    args["pfl_inertia"] = option_name(PFL_INERTIAS, args["pfl_inertia"], "pfl_inertia")
-    return ControllerParams.from_dict(args), model
+    """(ControllerParams, the controller's PlantParams model) from controller parameters
+    (``controller.fmu_values``, the FMU's own mapping)."""
+    return controller_values(_complete("controller", values))

@@ -18,10 +18,10 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from plant import BicyclePlant
+from controller.fmu_values import GAINS, gain_names
+from plant import BicyclePlant, Pulse
 
 from .direct import Rates, Setup, base_steps, check_push
-from plant import Pulse
 from .numbers import NUMBERS, OUTCOMES, THESIS_OUTCOMES
 from .parameters import DISTURBANCE_NAMES, controller_from, motor_from, parameter_table, plant_from, resolve_name
 
@@ -36,7 +36,7 @@ def parse_value(raw: str, text: str) -> Any:
         raise ValueError(f"--set {text!r}: value {raw!r} is not a number or true/false") from None
 SYSTEMS = {"ideal": ("controller", "plant"), "motor": ("controller", "motor", "plant")}
 PHYSICAL_PLANT_NAMES = [n for n in parameter_table("plant") if n in parameter_table("controller")]  # the model
-GAIN_NAMES = {prefix: [f"{prefix}_{i}" for i in range(1, 5)] for prefix in ("K", "K_pfl")}
+GAIN_NAMES = {gain: gain_names(gain) for gain in GAINS}
 
 
 @dataclass

@@ -60,7 +60,23 @@ def _value(kind: str, value) -> str:
 
 
 def make_ssp(scenario, fmu_dir: Path, out: Path) -> Path:
-    """Write ``out`` (.ssp) for a scenario: its system's template, parameters, steps and FMUs."""
+    """Write the .ssp of a scenario: its system's template, parameters, steps and FMUs.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        Its system names the template (``systems/NAME.ssd``); its parameters become each component's
+        ParameterBindings (the push the plant's disturbance_*), its rates osp:StepSizeHint.
+    fmu_dir : Path
+        The folder with the three built FMUs (ValueError if one is missing).
+    out : Path
+        The file to write.
+
+    Returns
+    -------
+    Path
+        ``out``.
+    """
     tree = etree.parse(str(SYSTEM_DIR / f"{scenario.system}.ssd"))
     root = tree.getroot()
     rates = scenario.rates

@@ -7,11 +7,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import cli as acrobike
-from conftest import cli_process
 
 from orchestrator.recording import read_result
 from orchestrator.scenario import scenario_names
+
+from conftest import cli as acrobike
+from conftest import cli_process
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURES = ["fig4_04", "fig4_07", "fig4_09", "fig4_11", "fig4_14", "fig4_15", "fig4_18a", "fig4_18b", "fig4_23",

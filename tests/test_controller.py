@@ -5,9 +5,17 @@ import math
 import numpy as np
 import pytest
 
-from controller import (MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, ControllerParams, Supervisor,
-                        pfl_lqr, upright_lqr, wrap_angle)
-from controller import laws
+from controller import (
+    MODE_BALANCE,
+    MODE_SWING_UP_1,
+    MODE_SWING_UP_2,
+    ControllerParams,
+    Supervisor,
+    laws,
+    pfl_lqr,
+    upright_lqr,
+    wrap_angle,
+)
 from plant import Acrobot, linearize_pfl, linearize_upright
 
 MODEL = Acrobot()

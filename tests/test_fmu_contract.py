@@ -9,8 +9,9 @@ import xml.etree.ElementTree as ET
 import zipfile
 
 import pytest
-from conftest import last_error
 from fmpy.fmi1 import FMICallException
+
+from conftest import last_error
 
 ERROR, DISCARD = 3, 2
 H = {"BicycleAcrobot": 1e-3, "DCMotorDrive": 1e-4, "Supervisor": 1e-3}

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import pytest
+
 from conftest import last_error
 
 DISCARD = 2

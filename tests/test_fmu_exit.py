@@ -12,10 +12,11 @@ import zipfile
 from pathlib import Path
 
 import pytest
-from conftest import run_children
 from fmpy import read_model_description
 
 from fmus import host_env_lines
+
+from conftest import run_children
 
 HOSTS = Path(__file__).parent / "hosts"
 #: children per case: a few in `make test`, 20 in `make test-slow` (an exit crash that shows once in

@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
-from plant import Pulse
 from orchestrator.run import simulate
 from orchestrator.scenario import load_scenario
 from orchestrator.ssp import make_ssp
+from plant import Pulse
 
 libcosim = pytest.importorskip("libcosimpy.CosimExecution", reason="libcosimpy is a test dependency")
 

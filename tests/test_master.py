@@ -5,11 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import cli as acrobike
 
 from orchestrator.parameters import parameters
 from orchestrator.run import simulate
 from orchestrator.scenario import load_scenario
+
+from conftest import cli as acrobike
 
 ANGLES = ("theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau", "tau_ref")
 

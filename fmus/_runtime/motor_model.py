@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-from .motor import CONTROL_MODES, DCMotorDrive, MotorParams
-from .slave import option
+from .motor import DCMotorDrive
+from .motor.fmu_values import from_fmu_values
 
-#: FMU parameter names that are not MotorParams fields, and MotorParams fields the FMU does not expose.
-FMU_ONLY = ("control_mode", "feed_forward")
-NOT_EXPOSED = ("reflect_rotor_inertia",)
+#: The FMU's calculated parameters: MotorParams properties.
 CALCULATED = ("reflected_inertia", "R_a", "phi_m", "k", "K_p", "T_i")
-_FIELDS = [f.name for f in MotorParams.__dataclass_fields__.values() if f.name not in FMU_ONLY + NOT_EXPOSED]
 _OUTPUTS = {
     "tau": lambda d: d.tau,
     "i_a": lambda d: d.i_a,
@@ -24,10 +21,7 @@ class Model:
     OUTPUTS = ("tau", "i_a", "v_a", "omega_m")
 
     def __init__(self, v):
-        control_mode = option(v, "control_mode", CONTROL_MODES)
-        params = MotorParams(**{name: v[name] for name in _FIELDS}, control_mode=control_mode,
-                             feed_forward=bool(v["feed_forward"]))
-        self.drive = DCMotorDrive(params)
+        self.drive = DCMotorDrive(from_fmu_values(v))
         self.drive.reset(v["omega_p"])
 
     def step(self, t, h, v):

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from .plant import LIMIT_MODELS, BicyclePlant, PlantParams, Pulse
-from .slave import option
+from .plant import BicyclePlant
+from .plant.fmu_values import from_fmu_values
 
-_FIELDS = [f[0] for f in PlantParams.field_info()]
 _OUTPUTS = {
     "theta_b": lambda p: p.x[0],
     "theta_p": lambda p: p.x[1],
@@ -27,11 +26,10 @@ class Model:
     OUTPUTS = ("theta_b", "theta_p", "omega_b", "omega_p", "energy", "at_limit_b", "at_limit_p")
 
     def __init__(self, v):
-        limit_model = option(v, "limit_model", LIMIT_MODELS)
-        params = PlantParams(**{name: v[name] for name in _FIELDS})
-        self.plant = BicyclePlant(params, limit_model, v["max_substep"])
-        self.plant.reset(v["theta_b0"], v["theta_p0"], v["omega_b0"], v["omega_p0"])
-        self.pulse = Pulse(v["disturbance_magnitude"], v["disturbance_start"], v["disturbance_duration"])
+        values = from_fmu_values(v)
+        self.plant = BicyclePlant(values.params, values.limit_model, values.max_substep)
+        self.plant.reset(*values.x0)
+        self.pulse = values.push
 
     def step(self, t, h, v):
         for length, push in self.pulse.pieces(t, h):

@@ -19,7 +19,6 @@ from pathlib import Path
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Status
 
-from .plant.parameterset import option_name
 from .plant.tolerances import RATIO_TOL
 
 _TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
@@ -33,16 +32,6 @@ STATE_VERSION = 1
 
 class FmiError(Exception):
     """A call the FMU refuses; the export library returns fmi2Error and logs this message."""
-
-
-class StepError(Exception):
-    """A step or an initialisation that must be refused; the message names the variable and value."""
-
-
-def option(values, name: str, codes: dict[str, int]) -> str:
-    """The option name of the Integer parameter ``name`` (``codes``: name → code); an unknown code raises
-    ValueError listing the choices."""
-    return option_name(codes, values[name], name)
 
 
 _GUIDS: dict[str, str | None] = {}
@@ -286,7 +275,7 @@ class AcrobikeSlave(Fmi2Slave):
             self._time = t + h
             return True
         except Exception as exc:  # noqa: BLE001 - an escaping exception would be fmi2Error, not Discard
-            detail = "" if isinstance(exc, (ValueError, StepError)) else "\n" + traceback.format_exc()
+            detail = "" if isinstance(exc, ValueError) else "\n" + traceback.format_exc()
             self._fail(f"doStep failed at t = {current_time!r} s, h = {step_size!r} s: {exc}{detail}")
             return False
 

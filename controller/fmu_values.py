@@ -1,0 +1,64 @@
+"""The Supervisor FMU's parameter values as the Python model takes them.
+
+Supervisor.fmu (``fmus.variables.supervisor_spec``) has the ControllerParams fields, with the
+``OPTIONS`` as their Integer codes and each gain of ``GAINS`` as ``design_<gain>`` and
+``<gain>_1`` … ``<gain>_4``, and the plant-model fields of PlantParams (``PLANT_MODEL_FIELDS``).
+``from_fmu_values`` is the one mapping, used by the FMU and by the orchestrator alike.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+from plant import PlantParams
+from plant.parameterset import option_name
+
+from .params import PFL_INERTIAS, PLANT_MODEL_FIELDS, STRATEGIES, U0_MODES, ControllerParams
+
+#: ControllerParams fields that are Integer codes in the FMU: field -> option table.
+OPTIONS = {"strategy": STRATEGIES, "u0_mode": U0_MODES, "pfl_inertia": PFL_INERTIAS}
+#: ControllerParams gain fields, each design_<gain> and <gain>_1..<gain>_4 in the FMU.
+GAINS = ("K", "K_pfl")
+
+
+def gain_names(gain: str) -> list[str]:
+    """The FMU parameters of the four gains of ``gain`` ("K" or "K_pfl")."""
+    return [f"{gain}_{i}" for i in range(1, 5)]
+
+
+def _gains(values: Mapping[str, Any], gain: str, nominal) -> tuple[float, ...] | None:
+    """None (designed from the model) or the four given gains; ValueError for a given gain that
+    would be ignored. The start values of the gains are the design for the default plant."""
+    given = tuple(float(values[name]) for name in gain_names(gain))
+    if not values[f"design_{gain}"]:
+        return given
+    for name, k, start in zip(gain_names(gain), given, nominal, strict=True):
+        if k != start:
+            raise ValueError(f"{name} = {k!r} is set but design_{gain} is true, so it would be ignored; "
+                             f"set design_{gain} false to use {gain}_1..{gain}_4")
+    return None
+
+
+def from_fmu_values(values: Mapping[str, Any]) -> tuple[ControllerParams, PlantParams]:
+    """The ControllerParams and the controller's plant model of the Supervisor FMU's parameter values.
+
+    Parameters
+    ----------
+    values : Mapping[str, Any]
+        Every parameter of Supervisor.fmu by name (other names are ignored).
+
+    Returns
+    -------
+    params : ControllerParams
+    model : PlantParams
+        ValueError for an unknown option code, a gain given while it is designed, or a value the
+        classes refuse.
+    """
+    from .supervisor import Supervisor
+
+    nominal = Supervisor(ControllerParams(), PlantParams())  # its designs are cached
+    args = {f[0]: values[f[0]] for f in ControllerParams.field_info() if f[0] not in (*OPTIONS, *GAINS)}
+    args.update({name: option_name(table, values[name], name) for name, table in OPTIONS.items()})
+    args.update({gain: _gains(values, gain, getattr(nominal, gain)) for gain in GAINS})
+    model = PlantParams.from_dict({name: values[name] for name in PLANT_MODEL_FIELDS})
+    return ControllerParams.from_dict(args), model
