@@ -44,7 +44,21 @@ def trace_deviations(rows: np.ndarray, reference: np.ndarray, tolerance_deg: flo
 
 
 def outcome_problems(rows: np.ndarray, regression: dict) -> list[str]:
-    """Checks of a run against its scenario's ``outcome`` and ``[regression.numbers]`` (orchestrator.numbers)."""
+    """Checks of a run against its scenario's ``outcome`` and ``[regression.numbers]`` (orchestrator.numbers).
+
+    Parameters
+    ----------
+    rows : ndarray
+        RECORD_DTYPE rows of a whole run.
+    regression : dict
+        The scenario's ``[regression]``: ``outcome`` and ``numbers`` (``here`` or ``thesis``, ``tolerance``,
+        optional ``after``/``before`` window).
+
+    Returns
+    -------
+    list of str
+        One message per failed check; [] if all hold.
+    """
     problems = []
     if "outcome" in regression and outcome(rows) != regression["outcome"]:
         problems.append(f"the run ends {outcome(rows)!r}, expected {regression['outcome']!r}")

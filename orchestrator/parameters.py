@@ -48,7 +48,22 @@ def parameter_table(instance: str) -> dict[str, tuple[Any, str, str]]:
 
 
 def checked_value(instance: str, name: str, value: Any) -> Any:
-    """``value`` in the declared type of ``instance.name``, within its bounds; ValueError otherwise."""
+    """``value`` in the declared type of ``instance.name``, within its bounds; ValueError otherwise.
+
+    Parameters
+    ----------
+    instance : str
+        plant, motor or controller.
+    name : str
+        An FMU parameter of that instance.
+    value : Any
+        A number or a bool.
+
+    Returns
+    -------
+    Any
+        The value as the FMU declares it: bool, int or float.
+    """
     v = parameters(instance)[name]
     what = f"{instance}.{name}"
     if v["type"] == "Boolean":
@@ -84,7 +99,23 @@ def si_name(instance: str, name: str) -> tuple[str, bool]:
 
 
 def resolve_name(instance: str, name: str, value: Any) -> tuple[str, Any]:
-    """Map ``name`` (or its ``*_deg`` alias for an angle) to the SI parameter name and checked value."""
+    """Map ``name`` (or its ``*_deg`` alias for an angle) to the SI parameter name and checked value.
+
+    Parameters
+    ----------
+    instance : str
+        plant, motor or controller.
+    name : str
+        An FMU parameter, or ``*_deg`` for an angle in degrees.
+    value : Any
+        Its value (degrees for ``*_deg``).
+
+    Returns
+    -------
+    tuple
+        (the SI name, the checked SI value); ValueError for an unknown name, a wrong type, a value out
+        of bounds or the push (which is ``disturbance.*``).
+    """
     if instance == "plant" and name in DISTURBANCE_NAMES:
         raise ValueError(f"plant.{name} is the scenario's push: set disturbance.{DISTURBANCE_NAMES[name]}")
     base, in_deg = si_name(instance, name)

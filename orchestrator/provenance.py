@@ -19,7 +19,24 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def describe(scenario: Scenario, assignments: list[str], direct: bool, fmu_dir: Path | None) -> dict:
     """The scenario, every --set, stop time, rates and push, the path (direct or FMUs) with the FMUs'
-    GUIDs, package versions, the git revision of the sources (None outside a checkout) and the time."""
+    GUIDs, package versions, the git revision of the sources (None outside a checkout) and the time.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario as run (after its ``--set``).
+    assignments : list of str
+        The ``--set`` assignments.
+    direct : bool
+        Whether the run was in-process.
+    fmu_dir : Path or None
+        Where the FMUs came from.
+
+    Returns
+    -------
+    dict
+        What NAME.json holds.
+    """
     fmus = {}
     if not direct and fmu_dir is not None:
         from fmpy import read_model_description

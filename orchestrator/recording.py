@@ -43,6 +43,21 @@ def write_table(path: Path, table: np.ndarray, names: list[str], digits: int = 1
 
     Written to a temporary file beside ``path`` and renamed: ``path`` is either the old file or
     the complete new one, never a part.
+
+    Parameters
+    ----------
+    path : Path
+    table : ndarray
+        A structured array.
+    names : list of str
+        The columns to write, in order.
+    digits : int
+        Significant digits of the real columns.
+
+    Returns
+    -------
+    Path
+        ``path``.
     """
     fmt = ["%d" if table.dtype[n].kind == "i" else f"%.{digits}g" for n in names]
     data = np.column_stack([table[n] for n in names]) if len(table) else np.zeros((0, len(names)))
@@ -52,7 +67,20 @@ def write_table(path: Path, table: np.ndarray, names: list[str], digits: int = 1
 
 def write_atomically(path: Path, write: Callable[[Path], object]) -> Path:
     """``write`` a temporary file beside ``path``, then rename it: ``path`` is the old file or the whole new one.
-    The temporary file keeps the suffix, for writers that choose the format by it (Pillow, ffmpeg)."""
+    The temporary file keeps the suffix, for writers that choose the format by it (Pillow, ffmpeg).
+
+    Parameters
+    ----------
+    path : Path
+        The file to (re)write.
+    write : callable
+        ``write(tmp)`` writes the whole content to the path it is given.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.partial{path.suffix}")

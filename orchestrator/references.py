@@ -42,7 +42,22 @@ def reference_path(name: str, folder: Path = REFERENCE_DIR) -> Path:
 
 
 def write_reference(path: Path, rows: np.ndarray, output_interval: float) -> Path:
-    """Keep the angles of ``rows`` (float32) and the output interval of their time grid 0, Δ, 2Δ, … [s]."""
+    """Keep the angles of ``rows`` (float32) and the output interval of their time grid 0, Δ, 2Δ, … [s].
+
+    Parameters
+    ----------
+    path : Path
+        The .npz to write.
+    rows : ndarray
+        RECORD_DTYPE rows on the grid of ``output_interval`` (ValueError otherwise).
+    output_interval : float
+        The time between rows [s].
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     path = Path(path)
     if not np.allclose(rows["time"], np.arange(len(rows)) * output_interval, rtol=0, atol=TIME_TOL):
         raise ValueError(f"{path.name}: the rows are not on the grid of the output interval {output_interval!r} s")
@@ -53,7 +68,20 @@ def write_reference(path: Path, rows: np.ndarray, output_interval: float) -> Pat
 
 
 def read_reference(name: str, folder: Path = REFERENCE_DIR) -> np.ndarray:
-    """The reference of a scenario as a structured array with COLUMNS; ValueError if there is none."""
+    """The reference of a scenario as a structured array with COLUMNS; ValueError if there is none.
+
+    Parameters
+    ----------
+    name : str
+        A scenario's name.
+    folder : Path
+        Where the references are (default tests/reference).
+
+    Returns
+    -------
+    ndarray
+        Columns time [s], theta_b_deg and theta_p_deg [deg].
+    """
     path = reference_path(name, folder)
     if not path.is_file():
         raise ValueError(f"no reference trace for {name!r} ({path}); `make references` writes it")

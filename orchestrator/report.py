@@ -323,7 +323,21 @@ def _run_named(job: tuple[str, dict]) -> tuple[str, dict, np.ndarray]:
 
 
 def changed(scenario: Scenario, period_factor: float = 1.0, assignments: tuple[str, ...] = ()) -> Scenario:
-    """The scenario with its controller and plant periods scaled by ``period_factor`` and ``assignments`` set."""
+    """The scenario with its controller and plant periods scaled by ``period_factor`` and ``assignments`` set.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    period_factor : float
+        Scales the plant's, the drive's and the controller's steps and the sample period.
+    assignments : tuple of str
+        ``--set`` assignments applied first.
+
+    Returns
+    -------
+    Scenario
+        A changed copy.
+    """
     out = scenario.with_set(list(assignments)) if assignments else scenario
     if period_factor != 1.0:
         r = out.rates

@@ -11,7 +11,20 @@ from .numbers import contacts, lqr_time
 
 def summarize(rows: np.ndarray, with_motor: bool = True) -> str:
     """Final angles, peak |τ|, peak current (with the motor in the system), first LQR engagement and
-    limit contacts of a run."""
+    limit contacts of a run.
+
+    Parameters
+    ----------
+    rows : ndarray
+        RECORD_DTYPE rows.
+    with_motor : bool
+        Whether the system has the drive (peak current shown).
+
+    Returns
+    -------
+    str
+        One line.
+    """
     last = rows[-1]
     engaged = lqr_time(rows)
     lqr = "LQR never engaged" if math.isnan(engaged) else f"LQR first engaged at t = {engaged:.3f} s"

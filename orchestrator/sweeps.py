@@ -180,6 +180,29 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
     (a grid's corners) are checked before anything runs, so a bad name or an out-of-range grid
     raises ValueError at once; a bad Monte Carlo draw raises it from its worker. ``progress``: a
     tqdm bar on stderr (default: when stderr is a terminal).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The base scenario.
+    points : list of tuple of str
+        Each point's ``--set`` assignments.
+    scheduler : str, optional
+        Address of a running Dask scheduler.
+    workers : int, optional
+        Processes of the local cluster (default: one per core).
+    progress : bool, optional
+        A tqdm bar on stderr; default: when stderr is a terminal.
+    client : distributed.Client, optional
+        A client to reuse.
+    engine : str
+        ``batch`` (numba, the compiled strategies) or ``scalar``; a scenario the batch engine cannot
+        run goes to the scalar engine.
+
+    Returns
+    -------
+    list of dict
+        Per point: balanced, time_to_balance, peak_tau, peak_i_a, final angles, error.
     """
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
