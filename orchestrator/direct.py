@@ -41,14 +41,10 @@ RECORD_DTYPE = np.dtype(
 )
 
 
-#: Where each value of a row comes from in a system of FMUs, as instance.variable (``record``'s
-#: arguments after t): an input (plant.tau) records what the system connects to it, a variable of an
-#: instance the system does not have records 0, and None is the push, which the plant's parameters set.
-RECORD_SOURCES = {
-    "theta_b": "plant.theta_b", "theta_p": "plant.theta_p", "omega_b": "plant.omega_b", "omega_p": "plant.omega_p",
-    "tau": "plant.tau", "tau_ref": "controller.tau_ref", "tau_d": None, "mode": "controller.mode",
-    "at_limit_b": "plant.at_limit_b", "at_limit_p": "plant.at_limit_p", "i_a": "motor.i_a", "v_a": "motor.v_a",
-}
+#: The values of a row after t, ``record``'s arguments; a system file names where each comes from
+#: (its org.acrobike.record annotation, orchestrator.ssp).
+RECORD_VALUES = ("theta_b", "theta_p", "omega_b", "omega_p", "tau", "tau_ref", "tau_d", "mode", "at_limit_b",
+                 "at_limit_p", "i_a", "v_a")
 
 
 def record(t, theta_b, theta_p, omega_b, omega_p, tau, tau_ref, tau_d, mode, at_limit_b, at_limit_p, i_a, v_a):

@@ -9,7 +9,7 @@ and the run ends exactly on the stop time.
 
 The recorded row at t is taken just before the plant steps, as in orchestrator.direct, through
 the same ``record``: the plant's state at t and the outputs of controller and motor applied over
-the step, read where ``RECORD_SOURCES`` names them in the system.
+the step, read where the system file's org.acrobike.record annotation names them.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ import numpy as np
 from fmus.host import Fmu, FmuError
 from plant import Pulse
 
-from .direct import RECORD_DTYPE, RECORD_SOURCES, base_steps, record
+from .direct import RECORD_DTYPE, RECORD_VALUES, base_steps, record
 from .interrupt import Interrupted
 from .parameters import DISTURBANCE_NAMES
 from .ssp import read_system
@@ -170,19 +170,24 @@ def _push(system) -> Pulse:
 
 
 def _record_sources(system, instances, push: dict) -> list[tuple[dict, str]]:
-    """For each value of ``record`` after t, the dict and key it is read from: an instance's ``out``,
-    ``push`` for the push, or a constant 0 where the system has no such instance. The instances
-    learn what to read at the output instants."""
+    """For each value of ``record`` after t, the dict and key it is read from, as the system file's
+    record annotation names it: an instance's ``out`` (an input: what is connected to it), ``push`` for
+    the push, or a constant 0 for a value the system does not name. The instances learn what to read
+    at the output instants."""
     feeds = {(end, inp): (start, out) for start, out, end, inp in system.connections}
     sources = []
-    for value, source in RECORD_SOURCES.items():
+    for value in RECORD_VALUES:
+        source = system.record.get(value)
         if source is None:
-            sources.append((push, value))
-            continue
-        name, variable = feeds.get(tuple(source.split(".")), tuple(source.split(".")))
-        if name not in instances:
             sources.append(({value: 0.0}, value))
             continue
+        if source == "push":
+            sources.append((push, value))
+            continue
+        name, variable = feeds.get(tuple(source.split(".", 1)), tuple(source.split(".", 1)))
+        if name not in instances or variable not in instances[name].fmu.vars:
+            raise CoSimulationError(f"{system.path}: the record's {value} comes from {source}, which the "
+                                    "system does not have")
         if variable not in instances[name].recorded:
             instances[name].recorded.append(variable)
         sources.append((instances[name].out, variable))

@@ -24,6 +24,7 @@ NS = {
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
     "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+    "acrobike": "https://github.com/acrobike/record",
 }
 
 
@@ -44,6 +45,7 @@ class SystemFile:
     path: Path
     components: list[Component]
     connections: list[tuple[str, str, str, str]]  # (from element, output, to element, input)
+    record: dict[str, str]  # value of direct.record -> "instance.variable" or "push"
 
 
 def _ssv(tag: str) -> str:
@@ -125,7 +127,24 @@ def read_system(path: Path) -> SystemFile:
                     params[p.name] = (p.type, p.value)
         components.append(Component(element.name, element.source, hints[element.name], params))
     connections = [(c.startElement, c.startConnector, c.endElement, c.endConnector) for c in ssd.system.connections]
-    return SystemFile(Path(path), components, connections)
+    return SystemFile(Path(path), components, connections, _record(root, path))
+
+
+def _record(root, path) -> dict[str, str]:
+    """The system's org.acrobike.record annotation: what a run records, from where; ValueError if it is
+    missing or names a value ``direct.record`` does not have."""
+    from .direct import RECORD_VALUES
+
+    values = root.findall("ssd:System/ssd:Annotations/ssc:Annotation[@type='org.acrobike.record']"
+                          "/acrobike:Record/acrobike:Value", NS)
+    if not values:
+        raise ValueError(f"{path}: the system has no org.acrobike.record annotation saying what a run records")
+    record = {v.get("name"): v.get("source") for v in values}
+    unknown = sorted(set(record) - set(RECORD_VALUES))
+    if unknown:
+        raise ValueError(f"{path}: org.acrobike.record names {', '.join(unknown)}; a run records "
+                         f"{', '.join(RECORD_VALUES)}")
+    return record
 
 
 def fmpy_parameter_set(path: Path):

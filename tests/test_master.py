@@ -112,3 +112,40 @@ def test_the_fmus_reason_reaches_the_user(fmu_dir, tmp_path):
                                "DISCARD: ")
     assert "is neither an integer multiple nor an integer fraction of T_s = 3e-05 s" in lines[0]
     assert not (tmp_path / "default.csv").exists()
+
+
+def test_the_system_file_says_what_a_run_records(fmu_dir, tmp_path):
+    """The master reads each recorded value where the system's org.acrobike.record annotation names it:
+    pointing tau_ref at the plant's energy changes that column alone; a file without the annotation or
+    naming a variable the system lacks is refused."""
+    import zipfile
+
+    from orchestrator.master import CoSimulationError, co_simulate
+    from orchestrator.ssp import make_ssp
+
+    scenario = load_scenario("fig4_04_1khz")
+    scenario.stop_time = 0.05
+    ssp = make_ssp(scenario, fmu_dir, tmp_path / "fig4_04_1khz.ssp")
+    rows = co_simulate(ssp, 0.05)
+
+    def rewritten(name, old, new):
+        out = tmp_path / name
+        with zipfile.ZipFile(ssp) as src, zipfile.ZipFile(out, "w") as dst:
+            for item in src.infolist():
+                data = src.read(item.filename)
+                if item.filename == "SystemStructure.ssd":
+                    assert old in data
+                    data = data.replace(old, new)
+                dst.writestr(item, data)
+        return out
+
+    energy = co_simulate(rewritten("energy.ssp", b'name="tau_ref" source="controller.tau_ref"',
+                                   b'name="tau_ref" source="plant.energy"'), 0.05)
+    assert not np.array_equal(energy["tau_ref"], rows["tau_ref"]) and np.all(energy["tau_ref"] > 0.0)
+    for column in ("theta_b_deg", "theta_p_deg", "tau", "mode"):
+        np.testing.assert_array_equal(energy[column], rows[column])
+    with pytest.raises(CoSimulationError, match="comes from plant.nothing"):
+        co_simulate(rewritten("bad.ssp", b'name="tau_ref" source="controller.tau_ref"',
+                                      b'name="tau_ref" source="plant.nothing"'), 0.05)
+    with pytest.raises(ValueError, match="no org.acrobike.record annotation"):
+        co_simulate(rewritten("none.ssp", b'type="org.acrobike.record"', b'type="org.example.other"'), 0.05)
