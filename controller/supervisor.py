@@ -83,6 +83,19 @@ class Supervisor:
         sample instant it spans, all with the same held x (a host that steps at its output
         interval). The output is the τ_ref of the last sample, held. At most
         ``MAX_SAMPLES_PER_STEP`` samples per step (ValueError). Returns τ_ref. [N m]
+
+        Parameters
+        ----------
+        t : float
+            Start of the step [s].
+        h : float
+            Its length [s].
+        x : sequence of float
+            (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+
+        Returns
+        -------
+        float
         """
         T = self.params.sample_period
         if not (math.isfinite(h) and h > 0.0):
@@ -108,7 +121,19 @@ class Supervisor:
                              f"at most {MAX_SAMPLES_PER_STEP} are allowed per step")
 
     def sample(self, t: float, x) -> float:
-        """Compute τ_ref from the state x at sample time t and update the mode. [N m]"""
+        """Compute τ_ref from the state x at sample time t and update the mode. [N m]
+
+        Parameters
+        ----------
+        t : float
+            The sample instant [s].
+        x : sequence of float
+            (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+
+        Returns
+        -------
+        float
+        """
         c = self.params
         s = c.strategy
         if s == "lqr":

@@ -84,13 +84,37 @@ def constants(model: Acrobot) -> tuple[float, ...]:
 
 
 def mass_terms(pi, theta_p: float) -> tuple[float, float, float]:
-    """m11, m12, m22 of Eq. 3.11 for the constants π. [kg m²]"""
+    """m11, m12, m22 of Eq. 3.11 for the constants π. [kg m²]
+
+    Parameters
+    ----------
+    pi : sequence of float
+        The constants (m11_0, m12_0, m22, h, g_b, g_p) [kg m², kg m², kg m², kg m², N m, N m].
+    theta_p : float
+        Pendulum angle [rad].
+
+    Returns
+    -------
+    tuple of float
+    """
     c = math.cos(theta_p)
     return pi[0] + 2.0 * pi[3] * c, pi[1] + pi[3] * c, pi[2]
 
 
 def bias_forces(pi, x) -> tuple[float, float]:
-    """n1, n2 = C(θ, θ̇)θ̇ + G(θ), Eq. 3.9b-c, for the constants π (as ``Acrobot.bias_forces``). [N m]"""
+    """n1, n2 = C(θ, θ̇)θ̇ + G(θ), Eq. 3.9b-c, for the constants π (as ``Acrobot.bias_forces``). [N m]
+
+    Parameters
+    ----------
+    pi : sequence of float
+        The constants (m11_0, m12_0, m22, h, g_b, g_p) [kg m², kg m², kg m², kg m², N m, N m].
+    x : sequence of float
+        (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+
+    Returns
+    -------
+    tuple of float
+    """
     hs = pi[3] * math.sin(x[1])
     s_bp = math.sin(x[0] + x[1])
     n1 = -hs * (2.0 * x[2] * x[3] + x[3] * x[3]) - pi[4] * math.sin(x[0]) - pi[5] * s_bp
@@ -99,7 +123,21 @@ def bias_forces(pi, x) -> tuple[float, float]:
 
 
 def pfl_torque(pi, x, u: float) -> float:
-    """The torque that gives θ̈p = u with the bicycle free, Eq. 4.31, for the constants π. [N m]"""
+    """The torque that gives θ̈p = u with the bicycle free, Eq. 4.31, for the constants π. [N m]
+
+    Parameters
+    ----------
+    pi : sequence of float
+        The constants (m11_0, m12_0, m22, h, g_b, g_p) [kg m², kg m², kg m², kg m², N m, N m].
+    x : sequence of float
+        (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+    u : float
+        The pendulum acceleration wanted [rad/s²].
+
+    Returns
+    -------
+    float
+    """
     m11, m12, m22 = mass_terms(pi, x[1])
     n1, n2 = bias_forces(pi, x)
     ratio = m12 / m11
@@ -120,7 +158,20 @@ def linearize(pi) -> tuple[np.ndarray, np.ndarray]:
 
 
 def regression_rows(x, accel_b: float, accel_p: float) -> tuple[list[float], list[float]]:
-    """The rows φ1, φ2 with φ1·π = 0 and φ2·π = τ: the two lines of Eq. 3.8, linear in π."""
+    """The rows φ1, φ2 with φ1·π = 0 and φ2·π = τ: the two lines of Eq. 3.8, linear in π.
+
+    Parameters
+    ----------
+    x : sequence of float
+        (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+    accel_b, accel_p : float
+        The measured accelerations θ̈b, θ̈p [rad/s²].
+
+    Returns
+    -------
+    tuple of list of float
+        (φ1, φ2), six numbers each.
+    """
     tb, tp, wb, wp = x
     c, s = math.cos(tp), math.sin(tp)
     s_bp = math.sin(tb + tp)
@@ -239,7 +290,20 @@ class LearnedThrow:
         return abs(x[0]) > self.lim_b - ON_STOP_ANGLE and abs(x[2]) < ON_STOP_RATE
 
     def sample(self, t: float, x) -> tuple[bool, float]:
-        """(balancing, torque [N m]) at sample time t [s] for the state x."""
+        """(balancing, torque [N m]) at sample time t [s] for the state x.
+
+        Parameters
+        ----------
+        t : float
+            The sample instant [s].
+        x : sequence of float
+            (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+
+        Returns
+        -------
+        tuple
+            (whether the LQR balances now, the torque [N m]).
+        """
         self._accumulate(t, x)
         tau = self._law(t, x)
         if self.params.limit_torque:

@@ -170,7 +170,20 @@ class Fmu:
         return out[0] if len(out) == 1 else tuple(out)
 
     def init(self, values: dict | None = None, start_time: float = 0.0) -> "Fmu":
-        """setupExperiment, enterInitializationMode, set ``values``, exitInitializationMode; returns self."""
+        """setupExperiment, enterInitializationMode, set ``values``, exitInitializationMode; returns self.
+
+        Parameters
+        ----------
+        values : dict, optional
+            Variable name → start value, set in initialization mode.
+        start_time : float
+            setupExperiment's start time [s].
+
+        Returns
+        -------
+        Fmu
+            self.
+        """
         self.fmu.setupExperiment(startTime=start_time)
         self.fmu.enterInitializationMode()
         if values:
@@ -179,7 +192,20 @@ class Fmu:
         return self
 
     def step(self, t: float, h: float) -> int:
-        """fmi2DoStep; returns the status instead of raising."""
+        """fmi2DoStep; returns the status instead of raising.
+
+        Parameters
+        ----------
+        t : float
+            The communication point [s].
+        h : float
+            The step [s].
+
+        Returns
+        -------
+        int
+            The fmi2Status.
+        """
         try:
             return int(self.fmu.fmi2DoStep(self.fmu.component, t, h, 1))
         except FMICallException as exc:
@@ -205,7 +231,15 @@ class Fmu:
         return f": {messages[-1][3]}" if messages else ""
 
     def check(self, status: int, function: str) -> None:
-        """FmuError naming the call, the status and the FMU's reason if ``status`` is worse than warning."""
+        """FmuError naming the call, the status and the FMU's reason if ``status`` is worse than warning.
+
+        Parameters
+        ----------
+        status : int
+            An fmi2Status.
+        function : str
+            The call, for the message.
+        """
         if status > 1:
             label = STATUS_NAMES[status] if 0 <= status < len(STATUS_NAMES) else str(status)
             raise FmuError(f"{self.name}: {function} returned {label}{self.reason()}", function, status)
@@ -215,7 +249,15 @@ class Fmu:
         self.check(self.raw(function)(self._c, *args), function)
 
     def set_value(self, name: str, value) -> None:
-        """Set one variable in its declared type (Real, Integer, Boolean), the status checked."""
+        """Set one variable in its declared type (Real, Integer, Boolean), the status checked.
+
+        Parameters
+        ----------
+        name : str
+            The variable.
+        value : float, int or bool
+            Its new value.
+        """
         kind = self.vars[name].type if name in self.vars else None
         vr = (c_uint * 1)(self.vr(name))
         if kind == "Real":
@@ -226,7 +268,20 @@ class Fmu:
             raise FmuError(f"{self.name}.{name}: unsupported type {kind}")
 
     def reader(self, names: list[str], out: dict):
-        """A function that reads these outputs into ``out``: one fmi2GetReal and one fmi2GetInteger."""
+        """A function that reads these outputs into ``out``: one fmi2GetReal and one fmi2GetInteger.
+
+        Parameters
+        ----------
+        names : list of str
+            Output variables.
+        out : dict
+            Where ``read()`` puts their values by name.
+
+        Returns
+        -------
+        callable
+            ``read()``.
+        """
         reals = [n for n in names if self.vars[n].type == "Real"]
         ints = [n for n in names if self.vars[n].type != "Real"]
         get_real, get_integer, c = self.raw("fmi2GetReal"), self.raw("fmi2GetInteger"), self._c

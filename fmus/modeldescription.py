@@ -85,7 +85,23 @@ def _initial_unknown(causality: str, variability: str, initial: str | None) -> b
 def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
                                generation_date: str = "2000-01-01T00:00:00Z") -> bytes:
     """pythonfmu's modelDescription.xml with units, types, exact start values, ModelStructure and
-    DefaultExperiment added from ``spec``; the guid is a placeholder until ``rezip_fmu``."""
+    DefaultExperiment added from ``spec``; the guid is a placeholder until ``rezip_fmu``.
+
+    Parameters
+    ----------
+    md : bytes
+        pythonfmu's modelDescription.xml.
+    spec : FmuSpec
+        The FMU's variables and experiment.
+    version : str
+        The project's version.
+    generation_date : str
+        A fixed date, for builds that are the same byte for byte.
+
+    Returns
+    -------
+    bytes
+    """
     root = ET.fromstring(md)
     root.set("generationDateAndTime", generation_date)
     root.set("guid", _PLACEHOLDER_GUID)
@@ -202,7 +218,24 @@ _FIXED_DATE = (1980, 1, 1, 0, 0, 0)
 def rezip_fmu(fmu: Path, md_transform, extra: dict[str, bytes] | None = None, keep=lambda name: True) -> str:
     """Rewrite ``fmu`` in place, deterministically: sorted entries, fixed dates and permissions, no
     bytecode; entries for which ``keep(name)`` is false dropped, ``extra`` entries added; guid =
-    uuid5 of a hash of all entries. Returns the guid."""
+    uuid5 of a hash of all entries. Returns the guid.
+
+    Parameters
+    ----------
+    fmu : Path
+        The FMU to rewrite.
+    md_transform : callable
+        bytes → bytes, applied to modelDescription.xml (guid placeholder kept).
+    extra : dict, optional
+        Entry name → content to add.
+    keep : callable
+        Entry name → whether to keep it.
+
+    Returns
+    -------
+    str
+        The guid.
+    """
     with zipfile.ZipFile(fmu) as z:
         entries = {n: z.read(n) for n in z.namelist()
                    if not n.endswith("/") and "__pycache__" not in n and not n.endswith(".pyc") and keep(n)}

@@ -83,7 +83,23 @@ class FmuSpec:
     notes: list[str] = field(default_factory=list)
 
     def add(self, name, type_, causality, variability, start, unit, description, bounds=None):
-        """Add a variable; a parameter needs bounds (min, max) unless it is a Boolean."""
+        """Add a variable; a parameter needs bounds (min, max) unless it is a Boolean.
+
+        Parameters
+        ----------
+        name : str
+        type_ : str
+            Real, Integer or Boolean.
+        causality, variability : str
+            As FMI 2.0 names them.
+        start : Any
+            The start value, None for a calculated one.
+        unit : str or None
+            The FMI unit of a Real.
+        description : str
+        bounds : tuple, optional
+            (min, max).
+        """
         v = {"name": name, "type": type_, "causality": causality, "variability": variability, "start": start,
              "unit": unit if type_ == "Real" else None, "description": description}
         if bounds is not None:

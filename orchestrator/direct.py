@@ -49,13 +49,47 @@ RECORD_VALUES = ("theta_b", "theta_p", "omega_b", "omega_p", "tau", "tau_ref", "
 
 def record(t, theta_b, theta_p, omega_b, omega_p, tau, tau_ref, tau_d, mode, at_limit_b, at_limit_p, i_a, v_a):
     """One row of RECORD_DTYPE: the plant's state at t (angles in degrees) and what acts on it over the
-    plant step from t. The direct simulation and the master record through it."""
+    plant step from t. The direct simulation and the master record through it.
+
+    Parameters
+    ----------
+    t : float
+        The output instant [s].
+    theta_b, theta_p, omega_b, omega_p : float
+        The plant's state [rad, rad/s].
+    tau, tau_ref, tau_d : float
+        The torques acting over the step [N m].
+    mode : int
+        The Supervisor's mode.
+    at_limit_b, at_limit_p : int
+        The limit flags.
+    i_a, v_a : float
+        Armature current [A] and voltage [V] (0 without a drive).
+
+    Returns
+    -------
+    tuple
+    """
     return (t, math.degrees(theta_b), math.degrees(theta_p), omega_b, omega_p, tau, tau_ref, tau_d, mode,
             at_limit_b, at_limit_p, i_a, v_a)
 
 
 def base_steps(duration: float, base: float, what: str) -> int:
-    """``duration`` as a whole number (≥ 1) of base steps; anything else raises ValueError naming ``what``."""
+    """``duration`` as a whole number (≥ 1) of base steps; anything else raises ValueError naming ``what``.
+
+    Parameters
+    ----------
+    duration : float
+        [s]
+    base : float
+        The base step [s].
+    what : str
+        Its name, for the message.
+
+    Returns
+    -------
+    int
+    """
     if not (math.isfinite(duration) and duration > 0.0):
         raise ValueError(f"{what} must be > 0 s, got {duration!r}")
     n = round(duration / base)
@@ -139,7 +173,14 @@ def build(setup: Setup) -> Blocks:
 
 def check_push(pulse: Pulse, h_plant: float) -> None:
     """ValueError unless the push begins and ends on plant steps, where every path of a run applies it
-    alike (the plant FMU splits a step across an edge, the direct and batch loops do not)."""
+    alike (the plant FMU splits a step across an edge, the direct and batch loops do not).
+
+    Parameters
+    ----------
+    pulse : plant.Pulse
+    h_plant : float
+        The plant's communication step [s].
+    """
     if pulse.duration <= 0.0:
         return
     for what, edge in (("start", pulse.start), ("end", pulse.start + pulse.duration)):

@@ -55,7 +55,19 @@ def _swings(rows: np.ndarray) -> float:
 
 
 def contacts(rows: np.ndarray, link: str = "at_limit_b") -> int:
-    """Arrivals of a link on its limit (``link``, at_limit_b or at_limit_p, becoming non-zero)."""
+    """Arrivals of a link on its limit (``link``, at_limit_b or at_limit_p, becoming non-zero).
+
+    Parameters
+    ----------
+    rows : ndarray
+        RECORD_DTYPE rows.
+    link : str
+        at_limit_b or at_limit_p.
+
+    Returns
+    -------
+    int
+    """
     flags = rows[link]
     return int(np.count_nonzero((flags[1:] != 0) & (flags[1:] != flags[:-1])) + int(flags[0] != 0))
 
@@ -86,7 +98,19 @@ THESIS_OUTCOMES = OUTCOMES + ("at a limit", "not balanced")
 
 
 def outcome_matches(thesis_outcome: str, run_outcome: str) -> bool:
-    """Whether a run's outcome is the one the thesis describes (THESIS_OUTCOMES)."""
+    """Whether a run's outcome is the one the thesis describes (THESIS_OUTCOMES).
+
+    Parameters
+    ----------
+    thesis_outcome : str
+        One of THESIS_OUTCOMES.
+    run_outcome : str
+        ``outcome(rows)``.
+
+    Returns
+    -------
+    bool
+    """
     if thesis_outcome == "at a limit":
         return run_outcome in ("at +30°", "at −30°")
     if thesis_outcome == "not balanced":

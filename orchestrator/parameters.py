@@ -88,7 +88,19 @@ def checked_value(instance: str, name: str, value: Any) -> Any:
 
 
 def si_name(instance: str, name: str) -> tuple[str, bool]:
-    """(SI parameter name, whether ``name`` is its ``*_deg`` alias); ValueError for an unknown name."""
+    """(SI parameter name, whether ``name`` is its ``*_deg`` alias); ValueError for an unknown name.
+
+    Parameters
+    ----------
+    instance : str
+        plant, motor or controller.
+    name : str
+        A parameter, or ``*_deg`` for an angle.
+
+    Returns
+    -------
+    tuple
+    """
     table = parameters(instance)
     if name in table:
         return name, False

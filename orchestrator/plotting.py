@@ -81,7 +81,17 @@ def plot_trace(rows: np.ndarray, path: Path, title: str = "") -> Path:
 
 
 def fit_title(fig, title: str):
-    """The figure's title, wrapped to lines that fit its width (about 0.6 em per character)."""
+    """The figure's title, wrapped to lines that fit its width (about 0.6 em per character).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    title : str
+
+    Returns
+    -------
+    matplotlib.text.Text
+    """
     width_pt = fig.get_figwidth() * 72.0
     fontsize = 10.0
     chars = max(20, int(width_pt / (0.6 * fontsize)))

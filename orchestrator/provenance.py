@@ -60,7 +60,19 @@ def describe(scenario: Scenario, assignments: list[str], direct: bool, fmu_dir: 
 
 
 def write_sidecar(path: Path, info: dict) -> Path:
-    """The description as JSON, written atomically (recording.write_atomically)."""
+    """The description as JSON, written atomically (recording.write_atomically).
+
+    Parameters
+    ----------
+    path : Path
+        NAME.json.
+    info : dict
+        What ``describe`` returns.
+
+    Returns
+    -------
+    Path
+    """
     text = json.dumps(info, indent=2) + "\n"
     return write_atomically(path, lambda tmp: tmp.write_text(text))
 

@@ -13,7 +13,19 @@ MOTOR_COLUMNS = ("i_a", "v_a")
 
 
 def columns(rows: np.ndarray, with_motor: bool) -> list[str]:
-    """The CSV columns of a trace: the record's, without the motor's for the ideal-actuator system."""
+    """The CSV columns of a trace: the record's, without the motor's for the ideal-actuator system.
+
+    Parameters
+    ----------
+    rows : ndarray
+        RECORD_DTYPE rows.
+    with_motor : bool
+        Whether the system has the drive.
+
+    Returns
+    -------
+    list of str
+    """
     names = list(rows.dtype.names)
     return names if with_motor else [n for n in names if n not in MOTOR_COLUMNS]
 

@@ -37,7 +37,19 @@ def reference_rows(name: str):
 
 
 def reference_path(name: str, folder: Path = REFERENCE_DIR) -> Path:
-    """Where the reference of scenario ``name`` is kept."""
+    """Where the reference of scenario ``name`` is kept.
+
+    Parameters
+    ----------
+    name : str
+        A scenario's name.
+    folder : Path
+        The references' folder.
+
+    Returns
+    -------
+    Path
+    """
     return Path(folder) / f"{name}.npz"
 
 

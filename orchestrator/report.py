@@ -36,7 +36,7 @@ SAT2_READINGS = (("unit saturation ±1 (sat of Sec. 4.1.2)", 1, 1.0), ("saturati
 SAT2_SCENARIOS = ("fig4_32", "fig4_33a", "fig4_33b", "fig4_34")
 
 
-def fmt(value: float, digits: int = 4) -> str:
+def _fmt(value: float, digits: int = 4) -> str:
     """A number as the report prints it: ``digits`` significant digits, a true minus sign, NaN as never."""
     if isinstance(value, float) and math.isnan(value):
         return "never"
@@ -45,7 +45,7 @@ def fmt(value: float, digits: int = 4) -> str:
 
 
 def _vector(values, digits: int = 6) -> str:
-    return "[" + ", ".join(fmt(float(v), digits) for v in values) + "]"
+    return "[" + ", ".join(_fmt(float(v), digits) for v in values) + "]"
 
 
 def _cells(*cells: str) -> str:
@@ -91,7 +91,7 @@ def _upright_eig():
 
     ev = _eig(linearize_upright(_model())[0])
     ok = np.allclose(sorted(abs(e.real) for e in ev), [4.1809, 4.1809, 9.4193, 9.4193], atol=5e-5)
-    return "±" + ", ±".join(fmt(abs(e.real), 6) for e in ev[:2]), ok
+    return "±" + ", ±".join(_fmt(abs(e.real), 6) for e in ev[:2]), ok
 
 
 def _pfl_eig():
@@ -99,7 +99,7 @@ def _pfl_eig():
 
     ev = _eig(linearize_pfl(_model())[0])
     ok = np.allclose(sorted(e.real for e in ev), [-4.2610, 0.0, 0.0, 4.2610], atol=5e-5)
-    return f"±{fmt(ev[0].real, 6)}, 0, 0", ok
+    return f"±{_fmt(ev[0].real, 6)}, 0, 0", ok
 
 
 def _states(n: int = 50):
@@ -119,7 +119,7 @@ def _matrix_vs_expanded():
         for lhs, rhs in ((j * ab, t["T_bc"] + t["T_bg"] + t["T_btau"] + t["T_bd"]),
                          (j * ap, t["T_pc"] + t["T_pg"] + t["T_ptau"] + t["T_pd"])):
             worst = max(worst, abs(lhs - rhs) / max(1.0, abs(rhs)))
-    return f"largest relative difference {fmt(worst, 2)} over 50 random states", worst < 1e-11
+    return f"largest relative difference {_fmt(worst, 2)} over 50 random states", worst < 1e-11
 
 
 def _j_tot():
@@ -127,7 +127,7 @@ def _j_tot():
     p = m.params
     worst = max(abs(m.j_tot(tp) - np.linalg.det(m.mass_matrix(tp)) / (p.m_p * p.r_p**2)) / m.j_tot(tp)
                 for tp in np.linspace(-2, 2, 41))
-    return f"equal to {fmt(worst, 2)} (relative); the listings' J_tot is not (errata 5)", worst < 1e-12
+    return f"equal to {_fmt(worst, 2)} (relative); the listings' J_tot is not (errata 5)", worst < 1e-12
 
 
 def _lqr_region():
@@ -148,7 +148,7 @@ def _a42():
     from plant import linearize_upright
 
     a = linearize_upright(_model())[0][3, 1]
-    return f"A(4,2) = +{fmt(a, 5)}", abs(a - 81.68) < 0.005
+    return f"A(4,2) = +{_fmt(a, 5)}", abs(a - 81.68) < 0.005
 
 
 def _lqr():
@@ -178,7 +178,7 @@ def _pfl_lqr_poles():
     from controller import pfl_lqr
 
     poles = sorted(pfl_lqr(_model())[1], key=lambda z: (z.real, z.imag))
-    text = ", ".join(fmt(z.real, 5) + (f" ± {fmt(abs(z.imag), 3)}j" if abs(z.imag) > 1e-9 else "")
+    text = ", ".join(_fmt(z.real, 5) + (f" ± {_fmt(abs(z.imag), 3)}j" if abs(z.imag) > 1e-9 else "")
                      for z in poles if z.imag >= 0.0)
     ok = np.allclose(sorted(p.real for p in poles), [-31.767, -4.253, -4.253, -1.001], atol=6e-4)
     return text, ok
@@ -192,33 +192,33 @@ def _motor():
 
 def _ra_phi():
     m = _motor()
-    return (f"R_a = {fmt(m.R_a, 5)} Ω, φ_m = {fmt(m.phi_m, 5)} Vs",
+    return (f"R_a = {_fmt(m.R_a, 5)} Ω, φ_m = {_fmt(m.phi_m, 5)} Vs",
             abs(m.R_a - 0.435) < 0.0005 and abs(m.phi_m - 0.062) < 0.0005)
 
 
 def _k():
     m = _motor()
-    return f"{fmt(m.k * 1e4, 5)}·10⁻⁴ Nms", abs(m.k - 1.01e-4) < 0.005e-4
+    return f"{_fmt(m.k * 1e4, 5)}·10⁻⁴ Nms", abs(m.k - 1.01e-4) < 0.005e-4
 
 
 def _t_a():
     m = _motor()
-    return f"{fmt(m.T_a * 1e3, 3)} ms", abs(m.T_a - 0.9e-3) < 0.05e-3
+    return f"{_fmt(m.T_a * 1e3, 3)} ms", abs(m.T_a - 0.9e-3) < 0.05e-3
 
 
 def _tau_pn():
     m = _motor()
-    return f"{fmt(m.tau_pn, 4)} Nm", abs(m.tau_pn - 19.44) < 0.005
+    return f"{_fmt(m.tau_pn, 4)} Nm", abs(m.tau_pn - 19.44) < 0.005
 
 
 def _uncontrolled():
     m = _motor()
-    return f"{fmt(m.I_a_max_uncontrolled, 4)} A", abs(m.I_a_max_uncontrolled - 120.0) < 1.0
+    return f"{_fmt(m.I_a_max_uncontrolled, 4)} A", abs(m.I_a_max_uncontrolled - 120.0) < 1.0
 
 
 def _full_current_speed():
     m = _motor()
-    return (f"{fmt(m.omega_m_full_current, 4)} rad/s at the motor, {fmt(m.omega_p_full_current, 3)} rad/s at the "
+    return (f"{_fmt(m.omega_m_full_current, 4)} rad/s at the motor, {_fmt(m.omega_p_full_current, 3)} rad/s at the "
             "pendulum", True)
 
 
@@ -232,8 +232,8 @@ def _current_step():
     t = h * np.arange(1, n + 1)
     t10, t90, t100 = (t[np.argmax(i >= f * target)] for f in (0.1, 0.9, 1.0))
     overshoot = i.max() / target - 1.0
-    return (f"5 A step: rise 10–90 % {fmt((t90 - t10) * 1e3, 2)} ms, at 100 % after {fmt(t100 * 1e3, 3)} ms, "
-            f"overshoot {fmt(overshoot * 100, 2)} %", t100 < 2e-3 and overshoot < 0.1)
+    return (f"5 A step: rise 10–90 % {_fmt((t90 - t10) * 1e3, 2)} ms, at 100 % after {_fmt(t100 * 1e3, 3)} ms, "
+            f"overshoot {_fmt(overshoot * 100, 2)} %", t100 < 2e-3 and overshoot < 0.1)
 
 
 CLAIMS = [
@@ -276,7 +276,7 @@ CLAIMS = [
 CLAIM_HEADER = "| claim | where | thesis | here | match | test |\n|---|---|---|---|---|---|"
 
 
-def claims_table(section: str) -> str:
+def _claims_table(section: str) -> str:
     """The Markdown table of the claims of one section."""
     return "\n".join([CLAIM_HEADER] + [c.row() for c in CLAIMS if c.section == section])
 
@@ -286,7 +286,7 @@ def claims_table(section: str) -> str:
 BEYOND_THESIS = ("swingup", "swingup_motor")
 
 
-def thesis_scenario_names() -> list[str]:
+def _thesis_scenario_names() -> list[str]:
     """The scenarios named after thesis figures, in report order."""
     return [n for n in scenario_names() if n not in BEYOND_THESIS]
 
@@ -294,7 +294,7 @@ def thesis_scenario_names() -> list[str]:
 def figure_names() -> list[str]:
     """The scenarios the report shows in its own rows: all but the 1 kHz twins (shown beside them) and
     the designs beyond the thesis."""
-    return [n for n in thesis_scenario_names() if not n.endswith(TWIN_SUFFIX)]
+    return [n for n in _thesis_scenario_names() if not n.endswith(TWIN_SUFFIX)]
 
 
 def twin_of(name: str) -> str | None:
@@ -303,10 +303,10 @@ def twin_of(name: str) -> str | None:
     return twin if twin in scenario_names() else None
 
 
-def period_text(scenario: Scenario) -> str:
+def _period_text(scenario: Scenario) -> str:
     """The controller's sample period in words for the report."""
     period = scenario.to_setup().controller.sample_period
-    return f"{fmt(period * 1e6, 3)} µs" if period < 1e-3 else f"{fmt(period * 1e3, 3)} ms"
+    return f"{_fmt(period * 1e6, 3)} µs" if period < 1e-3 else f"{_fmt(period * 1e3, 3)} ms"
 
 
 def run_rows(scenario: Scenario) -> np.ndarray:
@@ -349,7 +349,7 @@ def changed(scenario: Scenario, period_factor: float = 1.0, assignments: tuple[s
     return out
 
 
-def number_cells(scenario: Scenario, rows: np.ndarray, twin_rows: np.ndarray | None) -> list[tuple[str, ...]]:
+def _number_cells(scenario: Scenario, rows: np.ndarray, twin_rows: np.ndarray | None) -> list[tuple[str, ...]]:
     """(quantity, thesis, thesis timing, 1 kHz, match) for the outcome and each number of the scenario."""
     reg = scenario.regression
     thesis_outcome = reg.get("thesis_outcome", reg.get("outcome"))
@@ -360,14 +360,14 @@ def number_cells(scenario: Scenario, rows: np.ndarray, twin_rows: np.ndarray | N
               _yes(outcome_matches(thesis_outcome, here)) if is_figure else "—")]
     for name, spec in reg.get("numbers", {}).items():
         value = measure(rows, name, spec.get("after"), spec.get("before"))
-        twin = fmt(measure(twin_rows, name, spec.get("after"), spec.get("before"))) if twin_rows is not None else "—"
-        window = f" after {fmt(spec['after'])} s" if "after" in spec else ""
+        twin = _fmt(measure(twin_rows, name, spec.get("after"), spec.get("before"))) if twin_rows is not None else "—"
+        window = f" after {_fmt(spec['after'])} s" if "after" in spec else ""
         if "thesis" in spec:
-            thesis, ok = f"{fmt(spec['thesis'])} ± {fmt(spec['tolerance'])}", _yes(abs(value - spec["thesis"]) <=
+            thesis, ok = f"{_fmt(spec['thesis'])} ± {_fmt(spec['tolerance'])}", _yes(abs(value - spec["thesis"]) <=
                                                                                  spec["tolerance"])
         else:
             thesis, ok = "—", "—"
-        cells.append((label(name) + window, thesis, fmt(value), twin, ok))
+        cells.append((label(name) + window, thesis, _fmt(value), twin, ok))
     return cells
 
 
@@ -376,17 +376,29 @@ SCENARIO_HEADER = ("| scenario | quantity | thesis | thesis timing | 1 kHz | mat
 
 
 def scenario_lines(name: str, rows: np.ndarray, twin_rows: np.ndarray | None) -> list[str]:
-    """The scenario's rows of the table; the test column names the parameters of tests/test_scenarios.py."""
+    """The scenario's rows of the table; the test column names the parameters of tests/test_scenarios.py.
+
+    Parameters
+    ----------
+    name : str
+        The scenario.
+    rows, twin_rows : ndarray
+        Its run and its 1 kHz twin's (None without one).
+
+    Returns
+    -------
+    list of str
+    """
     scenario = load_scenario(name)
-    first = f"[{name}](figures/{name}.png) ({period_text(scenario)})"
+    first = f"[{name}](figures/{name}.png) ({_period_text(scenario)})"
     test = "`test_scenarios.py` " + ", ".join(f"[{n}]" for n in (name, twin_of(name)) if n)
     lines = []
-    for i, cells in enumerate(number_cells(scenario, rows, twin_rows)):
+    for i, cells in enumerate(_number_cells(scenario, rows, twin_rows)):
         lines.append(_cells(first if i == 0 else "", *cells, test if i == 0 else ""))
     return lines
 
 
-def plot_figure(name: str, rows: np.ndarray, twin_rows: np.ndarray | None, folder: Path = FIGURES) -> Path:
+def _plot_figure(name: str, rows: np.ndarray, twin_rows: np.ndarray | None, folder: Path = FIGURES) -> Path:
     """Angles, torque and mode of the scenario, its 1 kHz twin dashed; a small PNG."""
     import matplotlib
 
@@ -395,7 +407,7 @@ def plot_figure(name: str, rows: np.ndarray, twin_rows: np.ndarray | None, folde
 
     scenario = load_scenario(name)
     fig, axes = plt.subplots(3, 1, sharex=True, figsize=(6.4, 5.0), constrained_layout=True)
-    runs = [(rows, "-", period_text(scenario))] + ([(twin_rows, "--", "1 kHz")] if twin_rows is not None else [])
+    runs = [(rows, "-", _period_text(scenario))] + ([(twin_rows, "--", "1 kHz")] if twin_rows is not None else [])
     for r, style, tag in runs:
         axes[0].plot(r["time"], r["theta_b_deg"], style, color="C0", lw=1, label=rf"$\theta_b$ {tag}")
         axes[0].plot(r["time"], r["theta_p_deg"], style, color="C1", lw=1, label=rf"$\theta_p$ {tag}")
@@ -423,15 +435,27 @@ HALVING_HEADER = ("| scenario | period | quantity | at the period | at half of i
 
 
 def halving_lines(name: str, rows: np.ndarray, half_rows: np.ndarray) -> list[str]:
-    """Report lines on how the numbers move when the period is halved."""
+    """Report lines on how the numbers move when the period is halved.
+
+    Parameters
+    ----------
+    name : str
+        The scenario.
+    rows, half_rows : ndarray
+        Its run and the run at half its period.
+
+    Returns
+    -------
+    list of str
+    """
     scenario = load_scenario(name)
-    lines = [_cells(name, period_text(scenario), "outcome", outcome(rows), outcome(half_rows), "", "",
+    lines = [_cells(name, _period_text(scenario), "outcome", outcome(rows), outcome(half_rows), "", "",
                     _yes(outcome(rows) == outcome(half_rows)))]
     for number, spec in scenario.regression.get("numbers", {}).items():
         a = measure(rows, number, spec.get("after"), spec.get("before"))
         b = measure(half_rows, number, spec.get("after"), spec.get("before"))
         change = abs(b - a) if not (math.isnan(a) and math.isnan(b)) else 0.0
-        lines.append(_cells("", "", label(number), fmt(a), fmt(b), fmt(change, 2), fmt(spec["tolerance"]),
+        lines.append(_cells("", "", label(number), _fmt(a), _fmt(b), _fmt(change, 2), _fmt(spec["tolerance"]),
                             _yes(change <= spec["tolerance"])))
     return lines
 
@@ -440,15 +464,15 @@ SAT2_HEADER = ("| scenario | reading of sat2 | min θp [deg] | max θp after 0.5
                "|---|---|---|---|---|")
 
 
-def sat2_assignments(mode: int, level: float) -> tuple[str, ...]:
+def _sat2_assignments(mode: int, level: float) -> tuple[str, ...]:
     """The --set assignments of the sat2 variant with ``mode`` and ``level``."""
     return (f"controller.u0_mode={mode}", f"controller.u0_limit={level!r}")
 
 
-def sat2_line(name: str, reading: str, rows: np.ndarray) -> str:
+def _sat2_line(name: str, reading: str, rows: np.ndarray) -> str:
     """A report table row of one sat2 run."""
-    return _cells(name, reading, fmt(measure(rows, "min_theta_p_deg")),
-                  fmt(measure(rows, "max_theta_p_deg", after=0.5)),
+    return _cells(name, reading, _fmt(measure(rows, "min_theta_p_deg")),
+                  _fmt(measure(rows, "max_theta_p_deg", after=0.5)),
                   outcome(rows))
 
 
@@ -458,7 +482,7 @@ def _cost(name: str) -> float:
     return s.stop_time / s.rates.base
 
 
-def run_all(jobs: list[tuple[str, dict]], workers: int | None = None, log=sys.stderr) -> dict:
+def _run_all(jobs: list[tuple[str, dict]], workers: int | None = None, log=sys.stderr) -> dict:
     """Run the jobs in worker processes, longest first; returns {(name, changes as key): rows}."""
     order = sorted(jobs, key=lambda j: -_cost(j[0]) / j[1].get("period_factor", 1.0))
     results = {}
@@ -473,16 +497,16 @@ def _key(name: str, changes: dict) -> tuple:
     return name, tuple(sorted((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in changes.items()))
 
 
-def build(halving: bool = True, workers: int | None = None, figures: Path = FIGURES, log=sys.stderr) -> str:
+def _build(halving: bool = True, workers: int | None = None, figures: Path = FIGURES, log=sys.stderr) -> str:
     """Run everything and return the report's text (plots written to ``figures``)."""
-    names = thesis_scenario_names()
+    names = _thesis_scenario_names()
     jobs = [(n, {}) for n in names]
     figures_only = [n for n in figure_names() if n.startswith("fig")]
     if halving:
         jobs += [(n, {"period_factor": 0.5}) for n in figures_only]
-    jobs += [(n, {"assignments": sat2_assignments(mode, level)}) for n in SAT2_SCENARIOS
+    jobs += [(n, {"assignments": _sat2_assignments(mode, level)}) for n in SAT2_SCENARIOS
              for _, mode, level in SAT2_READINGS[1:]]
-    results = run_all(jobs, workers, log)
+    results = _run_all(jobs, workers, log)
 
     def rows_of(name, **changes):
         return results[_key(name, changes)]
@@ -492,7 +516,7 @@ def build(halving: bool = True, workers: int | None = None, figures: Path = FIGU
         twin = twin_of(name)
         twin_rows = rows_of(twin) if twin else None
         scenario_table += scenario_lines(name, rows_of(name), twin_rows)
-        plot_figure(name, rows_of(name), twin_rows, figures)
+        _plot_figure(name, rows_of(name), twin_rows, figures)
     halving_table = [HALVING_HEADER]
     if halving:
         for name in figures_only:
@@ -501,18 +525,34 @@ def build(halving: bool = True, workers: int | None = None, figures: Path = FIGU
         halving_table.append("| (not run: `acrobike report --no-halving`) | | | | | | | |")
     sat2_table = [SAT2_HEADER]
     for name in SAT2_SCENARIOS:
-        sat2_table.append(sat2_line(name, SAT2_READINGS[0][0], rows_of(name)))
+        sat2_table.append(_sat2_line(name, SAT2_READINGS[0][0], rows_of(name)))
         for reading, mode, level in SAT2_READINGS[1:]:
-            sat2_table.append(sat2_line(name, reading, rows_of(name, assignments=sat2_assignments(mode, level))))
+            sat2_table.append(_sat2_line(name, reading, rows_of(name, assignments=_sat2_assignments(mode, level))))
     text = TEMPLATE.read_text(encoding="utf-8")
-    for marker, table in (("model", claims_table("model")), ("actuator", claims_table("actuator")),
-                          ("controllers", claims_table("controllers")), ("scenarios", "\n".join(scenario_table)),
+    for marker, table in (("model", _claims_table("model")), ("actuator", _claims_table("actuator")),
+                          ("controllers", _claims_table("controllers")), ("scenarios", "\n".join(scenario_table)),
                           ("halving", "\n".join(halving_table)), ("sat2", "\n".join(sat2_table))):
         text = text.replace(f"{{{{ table: {marker} }}}}", table)
     return text
 
 
 def write(path: Path = REPORT, halving: bool = True, workers: int | None = None, log=sys.stderr) -> Path:
-    """Run every scenario and write docs/reproduction.md (with the period-halving runs when ``halving``)."""
-    text = build(halving, workers, path.parent / "figures", log)
+    """Run every scenario and write docs/reproduction.md (with the period-halving runs when ``halving``).
+
+    Parameters
+    ----------
+    path : Path
+        docs/reproduction.md by default.
+    halving : bool
+        Also run every thesis-timing scenario at half its period.
+    workers : int, optional
+        Processes for the runs (default: one per core).
+    log : file
+        Where progress lines go.
+
+    Returns
+    -------
+    Path
+    """
+    text = _build(halving, workers, path.parent / "figures", log)
     return write_atomically(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))

@@ -29,7 +29,19 @@ SCENARIO_DIR = Path(__file__).parent / "scenarios"
 
 
 def parse_value(raw: str, text: str) -> Any:
-    """A ``--set`` value as in a scenario file: a number (``2``, ``0.5``, ``1e-3``, ``inf``) or true/false."""
+    """A ``--set`` value as in a scenario file: a number (``2``, ``0.5``, ``1e-3``, ``inf``) or true/false.
+
+    Parameters
+    ----------
+    raw : str
+        The text after ``=``.
+    text : str
+        The whole assignment, for the message.
+
+    Returns
+    -------
+    int, float or bool
+    """
     try:
         return tomllib.loads(f"value = {raw.strip()}")["value"]
     except tomllib.TOMLDecodeError:
@@ -182,7 +194,19 @@ def load_scenario(name_or_path: str) -> Scenario:
 
 
 def from_dict(name: str, data: dict[str, Any]) -> Scenario:
-    """A checked Scenario named ``name`` from a parsed scenario file; ValueError for anything invalid."""
+    """A checked Scenario named ``name`` from a parsed scenario file; ValueError for anything invalid.
+
+    Parameters
+    ----------
+    name : str
+        The scenario's name.
+    data : dict
+        The parsed TOML.
+
+    Returns
+    -------
+    Scenario
+    """
     known = {"title", "source", "system", "stop_time", "rates", "plant", "motor", "controller",
              "disturbance", "regression"}
     for key in data:
@@ -212,7 +236,15 @@ def from_dict(name: str, data: dict[str, Any]) -> Scenario:
 
 
 def check_regression(name: str, regression: dict[str, Any]) -> None:
-    """Raise ValueError for an unknown key, outcome or number, or a number without tolerance or value."""
+    """Raise ValueError for an unknown key, outcome or number, or a number without tolerance or value.
+
+    Parameters
+    ----------
+    name : str
+        The scenario's name, for the message.
+    regression : dict
+        Its ``[regression]`` table.
+    """
     for key in regression:
         if key not in ("tolerance_deg", "outcome", "thesis_outcome", "numbers"):
             raise ValueError(f"scenario {name}: unknown regression key {key!r}")

@@ -45,7 +45,19 @@ ROA_AXES = (("theta_b_deg", "plant.theta_b0_deg"), ("theta_p_deg", "plant.theta_
 
 
 def parse_range(text: str, what: str) -> np.ndarray:
-    """``A:B:N`` → N evenly spaced values from A to B (N = 1: A alone); a single number → itself."""
+    """``A:B:N`` → N evenly spaced values from A to B (N = 1: A alone); a single number → itself.
+
+    Parameters
+    ----------
+    text : str
+        ``A:B:N`` or a number.
+    what : str
+        The option, for the message.
+
+    Returns
+    -------
+    ndarray
+    """
     parts = text.split(":")
     try:
         if len(parts) == 1:
@@ -103,6 +115,17 @@ def run_point(scenario: Scenario, assignments: Sequence[str]) -> dict[str, float
     """One direct simulation of ``scenario`` with ``instance.name=value`` assignments, evaluated.
 
     A bad assignment raises ValueError; a run the model stops gives ``failed()``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    assignments : sequence of str
+        ``--set`` assignments.
+
+    Returns
+    -------
+    dict
+        ``evaluate``'s numbers and ``error``.
     """
     from .direct import build, run_blocks
 
@@ -115,7 +138,18 @@ def run_point(scenario: Scenario, assignments: Sequence[str]) -> dict[str, float
 
 
 def run_batch(scenario: Scenario, points: Sequence[Sequence[str]]) -> list[dict[str, float]]:
-    """The points through the batch engine, in one call; results as ``run_point``'s."""
+    """The points through the batch engine, in one call; results as ``run_point``'s.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    points : sequence of sequence of str
+        Each point's ``--set`` assignments.
+
+    Returns
+    -------
+    list of dict
+    """
     from .batch import simulate_batch
 
     setups = [scenario.with_set(list(a), check=i == 0).to_setup() for i, a in enumerate(points)]
@@ -255,7 +289,18 @@ def roa_map(scenario: Scenario, theta_b_deg, theta_p_deg, omega_b=(0.0,), omega_
 
 # ----- parameter sweeps and Monte Carlo ---------------------------------------------------------
 def scenario_value(scenario: Scenario, name: str) -> float:
-    """The scenario's value of a ``--set`` name (``plant.m_p``, ``controller.alpha_deg``), in that name's unit."""
+    """The scenario's value of a ``--set`` name (``plant.m_p``, ``controller.alpha_deg``), in that name's unit.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    name : str
+        ``instance.name`` or ``disturbance.field``.
+
+    Returns
+    -------
+    float
+    """
     if "." not in name:
         raise ValueError(f"expected instance.name, got {name!r}")
     instance, key = name.split(".", 1)
@@ -352,7 +397,20 @@ def success_fraction(table: np.ndarray) -> float:
 
 
 def write_table(path, table: np.ndarray, drop: Callable[[str], bool] = lambda name: False):
-    """CSV of a sweep or map, one header row; ``drop`` names columns to leave out."""
+    """CSV of a sweep or map, one header row; ``drop`` names columns to leave out.
+
+    Parameters
+    ----------
+    path : Path
+    table : ndarray
+        The sweep's table.
+    drop : callable
+        Column name → whether to leave it out.
+
+    Returns
+    -------
+    Path
+    """
     return recording.write_table(path, table, [n for n in table.dtype.names if not drop(n)], digits=10)
 
 
@@ -369,7 +427,22 @@ def summary_line(table: np.ndarray) -> str:
 # ----- plots --------------------------------------------------------------------------------------
 def plot_roa(table: np.ndarray, path, title: str = "", box_deg: tuple[float, float] = (0.6, 1.2)):
     """The map over (θb, θp) at the first rates of the grid: time to balance as colour, failures as
-    crosses, the region of attraction of Eq. 4.18 as a box."""
+    crosses, the region of attraction of Eq. 4.18 as a box.
+
+    Parameters
+    ----------
+    table : ndarray
+        ``roa_map``'s table.
+    path : Path
+        The PNG to write.
+    title : str
+    box_deg : tuple of float
+        The region's half-widths (θb, θp) [deg].
+
+    Returns
+    -------
+    Path
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -408,7 +481,22 @@ def plot_roa(table: np.ndarray, path, title: str = "", box_deg: tuple[float, flo
 
 def plot_sweep(table: np.ndarray, varied: list[str], path, title: str = ""):
     """One varied name: the success fraction (over the Monte Carlo draws) against it; two: a map of it.
-    Returns the path, or None for any other number of varied names."""
+    Returns the path, or None for any other number of varied names.
+
+    Parameters
+    ----------
+    table : ndarray
+        ``sweep``'s table.
+    varied : list of str
+        The varied names.
+    path : Path
+        The PNG to write.
+    title : str
+
+    Returns
+    -------
+    Path or None
+    """
     if len(varied) not in (1, 2):
         return None
     import matplotlib

@@ -41,7 +41,20 @@ class Pulse:
 
     def pieces(self, t: float, h: float) -> list[tuple[float, float]]:
         """[(length, torque)] covering the step [t, t + h): an edge inside the step splits it, so the
-        push acts from its start to its end whatever the step; one piece (h, τd(t)) otherwise."""
+        push acts from its start to its end whatever the step; one piece (h, τd(t)) otherwise.
+
+        Parameters
+        ----------
+        t : float
+            Start of the step [s].
+        h : float
+            Its length [s].
+
+        Returns
+        -------
+        list of tuple
+            (length [s], τd [N m]) of each piece, in order.
+        """
         if self.duration <= 0.0:
             return [(h, 0.0)]
         cuts = [e for e in (self.start, self.start + self.duration) if t + TIME_TOL < e < t + h - TIME_TOL]

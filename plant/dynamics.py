@@ -48,17 +48,49 @@ class Acrobot:
         return self._m11_0 + 2.0 * self._h * c, self._m12_0 + self._h * c, self._m22
 
     def coriolis_matrix(self, theta_p: float, omega_b: float, omega_p: float) -> np.ndarray:
-        """Coriolis and centrifugal matrix C(θ, θ̇), Eq. 3.9b. [kg m²/s]"""
+        """Coriolis and centrifugal matrix C(θ, θ̇), Eq. 3.9b. [kg m²/s]
+
+        Parameters
+        ----------
+        theta_p : float
+            Pendulum angle [rad].
+        omega_b, omega_p : float
+            Rates [rad/s].
+
+        Returns
+        -------
+        ndarray, shape (2, 2)
+        """
         hs = self._h * math.sin(theta_p)
         return np.array([[-2.0 * hs * omega_p, -hs * omega_p], [hs * omega_b, 0.0]])
 
     def gravity_vector(self, theta_b: float, theta_p: float) -> np.ndarray:
-        """Gravity torques G(θ), Eq. 3.9c. [N m]"""
+        """Gravity torques G(θ), Eq. 3.9c. [N m]
+
+        Parameters
+        ----------
+        theta_b, theta_p : float
+            Angles [rad].
+
+        Returns
+        -------
+        ndarray, shape (2,)
+        """
         s_bp = math.sin(theta_b + theta_p)
         return np.array([-self._gb * math.sin(theta_b) - self._gp * s_bp, -self._gp * s_bp])
 
     def gravity_jacobian(self, theta_b: float, theta_p: float) -> np.ndarray:
-        """∂G/∂θ, Eq. 3.27c at θ = 0. [N m/rad]"""
+        """∂G/∂θ, Eq. 3.27c at θ = 0. [N m/rad]
+
+        Parameters
+        ----------
+        theta_b, theta_p : float
+            Angles [rad].
+
+        Returns
+        -------
+        ndarray, shape (2, 2)
+        """
         c_bp = math.cos(theta_b + theta_p)
         return np.array(
             [[-self._gb * math.cos(theta_b) - self._gp * c_bp, -self._gp * c_bp], [-self._gp * c_bp, -self._gp * c_bp]]
@@ -74,7 +106,22 @@ class Acrobot:
         return n1, n2
 
     def accelerations(self, x, tau: float, tau_d: float = 0.0) -> tuple[float, float]:
-        """Free accelerations (θ̈b, θ̈p) = M⁻¹([τd, τ] − Cθ̇ − G), Eq. 3.10 with Eq. 4.34's τd. [rad/s²]"""
+        """Free accelerations (θ̈b, θ̈p) = M⁻¹([τd, τ] − Cθ̇ − G), Eq. 3.10 with Eq. 4.34's τd. [rad/s²]
+
+        Parameters
+        ----------
+        x : sequence of float
+            (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+        tau : float
+            Actuator torque on the pendulum joint [N m].
+        tau_d : float
+            Disturbance torque on the bicycle joint [N m].
+
+        Returns
+        -------
+        tuple of float
+            (θ̈b, θ̈p) [rad/s²].
+        """
         m11, m12, m22 = self.mass_terms(x[1])
         n1, n2 = self.bias_forces(x)
         f1 = tau_d - n1
@@ -83,7 +130,20 @@ class Acrobot:
         return (m22 * f1 - m12 * f2) / det, (m11 * f2 - m12 * f1) / det
 
     def derivative(self, x, tau: float, tau_d: float = 0.0) -> tuple[float, float, float, float]:
-        """ẋ = f(x, τ), Eq. 3.18."""
+        """ẋ = f(x, τ), Eq. 3.18.
+
+        Parameters
+        ----------
+        x : sequence of float
+            (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+        tau, tau_d : float
+            As in ``accelerations`` [N m].
+
+        Returns
+        -------
+        tuple of float
+            (θ̇b, θ̇p, θ̈b, θ̈p).
+        """
         ab, ap = self.accelerations(x, tau, tau_d)
         return x[2], x[3], ab, ap
 
@@ -124,6 +184,18 @@ class Acrobot:
 
         J_tot·θ̈b = T_bc + T_bg + T_bτ + T_bd and J_tot·θ̈p = T_pc + T_pg + T_pτ + T_pd.
         Valid for the point-mass model of the thesis (I_b = I_p = J_rotor = 0).
+
+        Parameters
+        ----------
+        x : sequence of float
+            (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+        tau, tau_d : float
+            As in ``accelerations`` [N m].
+
+        Returns
+        -------
+        dict
+            T_bc, T_bg, T_bτ, T_bd, T_pc, T_pg, T_pτ, T_pd by name [N m].
         """
         p = self.params
         theta_b, theta_p, wb, wp = x
@@ -156,7 +228,19 @@ class Acrobot:
 
     # ----- partial feedback linearisation, Eq. 3.21-3.22 and 4.27-4.33 ---------------
     def pfl_torque(self, x, u: float) -> float:
-        """Torque that makes θ̈p = u: τ = m̄22·u + c̄2 + ḡ2, Eq. 4.29-4.31 (τd assumed 0). [N m]"""
+        """Torque that makes θ̈p = u: τ = m̄22·u + c̄2 + ḡ2, Eq. 4.29-4.31 (τd assumed 0). [N m]
+
+        Parameters
+        ----------
+        x : sequence of float
+            (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+        u : float
+            The pendulum acceleration wanted [rad/s²].
+
+        Returns
+        -------
+        float
+        """
         m11, m12, m22 = self.mass_terms(x[1])
         n1, n2 = self.bias_forces(x)
         ratio = m12 / m11
@@ -166,21 +250,69 @@ class Acrobot:
         """The same torque in the thesis's expanded form, Eq. 3.21 / 4.33: (J_tot·u − T_pc − T_pg)/K_pτ.
 
         Valid for I_b = I_p = J_rotor = 0. [N m]
+
+        Parameters
+        ----------
+        x : sequence of float
+            (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+        u : float
+            The pendulum acceleration wanted [rad/s²].
+
+        Returns
+        -------
+        float
         """
         terms = self.torque_terms(x, 0.0)
         return (self.j_tot(x[1]) * u - terms["T_pc"] - terms["T_pg"]) / self.k_ptau(x[1])
 
     def pfl_torque_listing(self, x, u: float) -> float:
         """Eq. 3.21's torque with the listings' J_tot in place of Eq. 3.19's (T_pc and T_pg as Eq. 3.20b):
-        ``pfl_torque`` + (J_listing − J_tot)·u/K_pτ. θ̈p is then not u. [N m]"""
+        ``pfl_torque`` + (J_listing − J_tot)·u/K_pτ. θ̈p is then not u. [N m]
+
+        Parameters
+        ----------
+        x : sequence of float
+            (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+        u : float
+            The pendulum acceleration asked for [rad/s²].
+
+        Returns
+        -------
+        float
+        """
         return self.pfl_torque(x, u) + (self.j_tot_listing(x[1]) - self.j_tot(x[1])) * u / self.k_ptau(x[1])
 
     def pfl_bicycle_acceleration(self, x, u: float) -> float:
-        """θ̈b of the PFL system, m11·θ̈b + c1 + g1 = −m12·u, Eq. 3.22c / 4.32a. [rad/s²]"""
+        """θ̈b of the PFL system, m11·θ̈b + c1 + g1 = −m12·u, Eq. 3.22c / 4.32a. [rad/s²]
+
+        Parameters
+        ----------
+        x : sequence of float
+            (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+        u : float
+            The pendulum acceleration [rad/s²].
+
+        Returns
+        -------
+        float
+        """
         m11, m12, _ = self.mass_terms(x[1])
         n1, _ = self.bias_forces(x)
         return (-n1 - m12 * u) / m11
 
     def pfl_derivative(self, x, u: float) -> tuple[float, float, float, float]:
-        """ẋ of the PFL system, Eq. 3.22."""
+        """ẋ of the PFL system, Eq. 3.22.
+
+        Parameters
+        ----------
+        x : sequence of float
+            (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+        u : float
+            The pendulum acceleration, the PFL system's input [rad/s²].
+
+        Returns
+        -------
+        tuple of float
+            (θ̇b, θ̇p, θ̈b, θ̈p).
+        """
         return x[2], x[3], self.pfl_bicycle_acceleration(x, u), u

@@ -43,7 +43,23 @@ V_REST = 1e-3
 
 
 def thesis_accelerations(model, x, tau, tau_d, at_b, at_p):
-    """Accelerations of the thesis model; a link on its limit (at_b, at_p ∈ {−1, +1}) is held still."""
+    """Accelerations of the thesis model; a link on its limit (at_b, at_p ∈ {−1, +1}) is held still.
+
+    Parameters
+    ----------
+    model : Acrobot
+    x : sequence of float
+        (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+    tau, tau_d : float
+        Actuator torque on the pendulum joint and disturbance on the bicycle joint [N m].
+    at_b, at_p : int
+        −1/0/+1: the bicycle and the pendulum on their lower/no/upper limit.
+
+    Returns
+    -------
+    tuple of float
+        (θ̈b, θ̈p) [rad/s²].
+    """
     if at_p * tau > 0.0:
         tau = 0.0
     ab, ap = model.accelerations(x, tau, tau_d)
@@ -55,6 +71,21 @@ def thesis_release(model, x, tau, tau_d, at_b, at_p):
 
     The acceleration is taken with the actuator torque unblocked: the torque acts again as
     soon as the pendulum is off its limit, so a torque pushing into the limit keeps it there.
+
+    Parameters
+    ----------
+    model : Acrobot
+    x : sequence of float
+        (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+    tau, tau_d : float
+        Actuator torque on the pendulum joint and disturbance on the bicycle joint [N m].
+    at_b, at_p : int
+        −1/0/+1: the bicycle and the pendulum on their lower/no/upper limit.
+
+    Returns
+    -------
+    tuple of int
+        The links still held (at_b, at_p).
     """
     ab, ap = model.accelerations(x, tau, tau_d)
     if at_b and ab * at_b < 0.0:
@@ -65,7 +96,23 @@ def thesis_release(model, x, tau, tau_d, at_b, at_p):
 
 
 def contact_accelerations(model, x, tau, tau_d, at_b, at_p):
-    """Constrained accelerations with the stops at_b, at_p active (their links' accelerations are 0)."""
+    """Constrained accelerations with the stops at_b, at_p active (their links' accelerations are 0).
+
+    Parameters
+    ----------
+    model : Acrobot
+    x : sequence of float
+        (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+    tau, tau_d : float
+        Actuator torque on the pendulum joint and disturbance on the bicycle joint [N m].
+    at_b, at_p : int
+        −1/0/+1: the bicycle and the pendulum on their lower/no/upper limit.
+
+    Returns
+    -------
+    tuple of float
+        (θ̈b, θ̈p) [rad/s²].
+    """
     if at_b and at_p:
         return 0.0, 0.0
     m11, m12, m22 = model.mass_terms(x[1])
@@ -83,6 +130,21 @@ def contact_release(model, x, tau, tau_d, at_b, at_p):
     A stop stays active while its reaction pushes (λ·side ≤ 0); a released link must not
     accelerate into its stop. With two unknowns the candidates are enumerated, most
     constrained first; M positive definite makes the consistent one unique.
+
+    Parameters
+    ----------
+    model : Acrobot
+    x : sequence of float
+        (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+    tau, tau_d : float
+        Actuator torque on the pendulum joint and disturbance on the bicycle joint [N m].
+    at_b, at_p : int
+        −1/0/+1: the bicycle and the pendulum on their lower/no/upper limit.
+
+    Returns
+    -------
+    tuple of int
+        The stops still active (at_b, at_p).
     """
     if not at_b and not at_p:
         return 0, 0
@@ -110,7 +172,23 @@ def contact_release(model, x, tau, tau_d, at_b, at_p):
 
 
 def thesis_impact(model, x, hit_b, hit_p, at_b, at_p):
-    """Velocity reset of Fig. 3.5: the link that reaches its limit stops, the other keeps its speed."""
+    """Velocity reset of Fig. 3.5: the link that reaches its limit stops, the other keeps its speed.
+
+    Parameters
+    ----------
+    model : Acrobot
+    x : sequence of float
+        (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+    hit_b, hit_p : int
+        −1/0/+1: the limit each link reaches now.
+    at_b, at_p : int
+        −1/0/+1: the limit each link rests on.
+
+    Returns
+    -------
+    tuple of float
+        The rates after the impact (θ̇b, θ̇p) [rad/s].
+    """
     wb = 0.0 if (hit_b or at_b) else x[2]
     wp = 0.0 if (hit_p or at_p) else x[3]
     return wb, wp
@@ -128,7 +206,23 @@ def _project(m11, m12, m22, wb, wp, lock_b, lock_p):
 
 
 def contact_impact(model, x, hit_b, hit_p, at_b, at_p):
-    """Plastic impact of the hitting stops; a resting stop joins the impact only if its impulse pushes."""
+    """Plastic impact of the hitting stops; a resting stop joins the impact only if its impulse pushes.
+
+    Parameters
+    ----------
+    model : Acrobot
+    x : sequence of float
+        (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+    hit_b, hit_p : int
+        −1/0/+1: the limit each link reaches now.
+    at_b, at_p : int
+        −1/0/+1: the limit each link rests on.
+
+    Returns
+    -------
+    tuple of float
+        The rates after the impact (θ̇b, θ̇p) [rad/s].
+    """
     m11, m12, m22 = model.mass_terms(x[1])
     wb, wp = x[2], x[3]
     rest_b = 0 if hit_b else at_b

@@ -36,7 +36,24 @@ def linearize_pfl(model: Acrobot) -> tuple[np.ndarray, np.ndarray]:
 
 
 def numerical_jacobian(f, x0, u0: float, eps: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
-    """Central-difference (∂f/∂x, ∂f/∂u) of f(x, u) -> 4 derivatives at (x0, u0)."""
+    """Central-difference (∂f/∂x, ∂f/∂u) of f(x, u) -> 4 derivatives at (x0, u0).
+
+    Parameters
+    ----------
+    f : callable
+        f(x, u) → the four derivatives.
+    x0 : sequence of float
+        The state to linearise at.
+    u0 : float
+        The input there.
+    eps : float
+        The difference step.
+
+    Returns
+    -------
+    A : ndarray, shape (4, 4)
+    B : ndarray, shape (4, 1)
+    """
     x0 = np.asarray(x0, dtype=float)
     A = np.zeros((4, 4))
     for j in range(4):

@@ -55,7 +55,15 @@ class BicyclePlant:
 
     # ----- state --------------------------------------------------------------------
     def reset(self, theta_b0: float = 0.0, theta_p0: float = 0.0, omega_b0: float = 0.0, omega_p0: float = 0.0) -> None:
-        """Start from (θb, θp, ωb, ωp) [rad, rad/s]. A link placed on its limit starts resting there."""
+        """Start from (θb, θp, ωb, ωp) [rad, rad/s]. A link placed on its limit starts resting there.
+
+        Parameters
+        ----------
+        theta_b0, theta_p0 : float
+            Angles [rad], within the limits (ValueError otherwise).
+        omega_b0, omega_p0 : float
+            Rates [rad/s].
+        """
         x = (float(theta_b0), float(theta_p0), float(omega_b0), float(omega_p0))
         for name, value in zip(("theta_b0", "theta_p0", "omega_b0", "omega_p0"), x, strict=True):
             if not math.isfinite(value):
@@ -118,7 +126,22 @@ class BicyclePlant:
 
     # ----- stepping -----------------------------------------------------------------
     def step(self, h: float, tau: float, tau_d: float = 0.0) -> tuple[float, float, float, float]:
-        """Advance by h seconds with τ (pendulum joint) and τd (bicycle joint) held. Returns x."""
+        """Advance by h seconds with τ (pendulum joint) and τd (bicycle joint) held. Returns x.
+
+        Parameters
+        ----------
+        h : float
+            Step [s], > 0; split into ceil(h/max_substep) RK4 sub-steps.
+        tau : float
+            Actuator torque on the pendulum joint [N m].
+        tau_d : float
+            Disturbance torque on the bicycle joint [N m].
+
+        Returns
+        -------
+        tuple of float
+            The state after the step (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+        """
         if not (math.isfinite(h) and h > 0.0):
             raise ValueError(f"step size h must be > 0 s, got {h!r}")
         if not math.isfinite(tau):
