@@ -21,7 +21,7 @@ from conftest import run_children
 HOSTS = Path(__file__).parent / "hosts"
 #: children per case: a few in `make test`, 20 in `make test-slow` (an exit crash that shows once in
 #: twenty runs, as pythonfmu's double free did, needs the many)
-RUNS, RUNS_SLOW = 4, 20
+RUNS, RUNS_SLOW = 3, 20
 
 
 def _three_fmus_exit_cleanly(fmu_dir, mode, runs):

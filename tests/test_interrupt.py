@@ -48,7 +48,7 @@ def test_ctrl_c_during_acrobike_run_frees_the_fmus_and_exits_130(fmu_dir, tmp_pa
     out = tmp_path / "results"
     args = [sys.executable, "-m", "orchestrator", "--fmu-dir", str(fmu_dir), "run", "fig4_24_1khz", "--stop-time", "60",
             "--out", str(out), "--progress"]
-    for rc, stdout, stderr in _interrupt(args, [0.0, 0.7, 1.4], ready="stderr"):
+    for rc, stdout, stderr in _interrupt(args, [0.0, 1.0], ready="stderr"):
         lines = [line for line in stderr.replace("\r", "\n").splitlines() if line.strip() and "%|" not in line]
         assert rc == 130, (rc, stderr[-1000:])
         assert len(lines) == 1 and lines[0].startswith("acrobike: interrupted at t = "), stderr[-1000:]

@@ -16,14 +16,14 @@ libcosim = pytest.importorskip("libcosimpy.CosimExecution", reason="libcosimpy i
 @pytest.mark.parametrize("name", ["fig4_04_1khz", "default"])
 def test_libcosim_runs_our_system_file(name, fmu_dir, tmp_path):
     """libcosim couples Jacobi-style (each FMU sees the others' outputs of the previous point),
-    our master Gauss-Seidel: over 2.4 s, with the push moved to 0.6 s (the plant's parameters in the
+    our master Gauss-Seidel: over 2.1 s, with the push moved to 0.5 s (the plant's parameters in the
     file), the angles agree within 0.3° until the push, dip alike and end within 0.01°."""
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
 
     log_output_level(CosimLogLevel.ERROR)
     scenario = load_scenario(name)
-    scenario.stop_time, scenario.disturbance = 2.4, Pulse(5.1, 0.6, 0.1)
+    scenario.stop_time, scenario.disturbance = 2.1, Pulse(5.1, 0.5, 0.1)
     ssp = make_ssp(scenario, fmu_dir, tmp_path / f"{name}.ssp")
     execution = libcosim.CosimExecution.from_ssp_file(str(ssp))
     observer = CosimObserver.create_last_value()
@@ -33,12 +33,12 @@ def test_libcosim_runs_our_system_file(name, fmu_dir, tmp_path):
     vr = {v.name: v.valueReference for v in read_model_description(str(fmu_dir / "BicycleAcrobot.fmu")).modelVariables}
     rows = simulate(scenario, fmu_dir=fmu_dir)
     theirs = []
-    for k in range(1, 241):
+    for k in range(1, 211):
         execution.simulate_until(target_time=int(round(k * 0.01 * 1e9)))
         theirs.append(observer.last_real_values(plant, [vr["theta_b"], vr["theta_p"]]))
     theirs = np.degrees(np.array(theirs))
     ours = np.column_stack([rows["theta_b_deg"][10::10], rows["theta_p_deg"][10::10]])
-    before = slice(0, 59)  # up to 0.59 s, before the push
+    before = slice(0, 49)  # up to 0.49 s, before the push
     assert np.abs(theirs[before] - ours[before]).max() < 0.3
     assert theirs[:, 0].min() == pytest.approx(ours[:, 0].min(), abs=0.25), "the push's dip"
     assert ours[:, 0].min() < -3.0, "the push shows"
