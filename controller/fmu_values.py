@@ -1,4 +1,4 @@
-"""The Supervisor FMU's parameter values as the Python model takes them.
+"""The Supervisor's and the Sensors FMU's parameter values as the Python models take them.
 
 Supervisor.fmu (``fmus.variables.supervisor_spec``) has the ControllerParams fields, with the
 ``OPTIONS`` as their Integer codes and each gain of ``GAINS`` as ``design_<gain>`` and
@@ -14,6 +14,7 @@ from plant import PlantParams
 from plant.parameterset import option_name
 
 from .params import PFL_INERTIAS, PLANT_MODEL_FIELDS, STRATEGIES, U0_MODES, ControllerParams
+from .sensors import RATE_ESTIMATORS, SensorParams
 
 #: ControllerParams fields that are Integer codes in the FMU: field -> option table.
 OPTIONS = {"strategy": STRATEGIES, "u0_mode": U0_MODES, "pfl_inertia": PFL_INERTIAS}
@@ -62,3 +63,22 @@ def from_fmu_values(values: Mapping[str, Any]) -> tuple[ControllerParams, PlantP
     args.update({gain: _gains(values, gain, getattr(nominal, gain)) for gain in GAINS})
     model = PlantParams.from_dict({name: values[name] for name in PLANT_MODEL_FIELDS})
     return ControllerParams.from_dict(args), model
+
+
+def sensor_params_from_fmu_values(values: Mapping[str, Any]) -> SensorParams:
+    """The SensorParams of the Sensors FMU's parameter values (``rate_estimator`` as its Integer code).
+
+    Parameters
+    ----------
+    values : Mapping[str, Any]
+        Every parameter of Sensors.fmu by name (other names are ignored).
+
+    Returns
+    -------
+    SensorParams
+        ValueError for an unknown estimator code or a value SensorParams refuses.
+    """
+    args = {f[0]: values[f[0]] for f in SensorParams.field_info()}
+    args["rate_estimator"] = option_name(RATE_ESTIMATORS, values["rate_estimator"], "rate_estimator")
+    return SensorParams.from_dict(args)
+

@@ -11,6 +11,7 @@ from plant.tolerances import RATIO_TOL
 from . import laws
 from .lqr import pfl_lqr, upright_lqr
 from .params import ControllerParams
+from .sampling import check_samples, sample_instants
 from .throw import STATE_LENGTH as THROW_STATE_LENGTH
 from .throw import LearnedThrow
 
@@ -19,9 +20,6 @@ from .throw import LearnedThrow
 MODE_SWING_UP_1 = 1
 MODE_SWING_UP_2 = 2
 MODE_BALANCE = 3
-
-#: The most samples one ``do_step`` may take: no call runs unbounded.
-MAX_SAMPLES_PER_STEP = 100_000
 
 
 @functools.lru_cache(maxsize=256)
@@ -98,27 +96,16 @@ class Supervisor:
         float
         """
         T = self.params.sample_period
-        if not (math.isfinite(h) and h > 0.0):
-            raise ValueError(f"step size h must be > 0 s, got {h!r}")
-        for i, v in enumerate(x):
-            if not math.isfinite(v):
-                raise ValueError(f"input {('theta_b', 'theta_p', 'omega_b', 'omega_p')[i]} must be finite, got {v!r}")
-        n_first = max(self._n_next, math.ceil(t / T - RATIO_TOL))  # first sample instant at or after t
-        n_end = math.ceil((t + h) / T - RATIO_TOL)  # first sample instant at or after t + h
-        self._check_samples(h, n_end - n_first)
-        for n in range(n_first, n_end):
+        instants = sample_instants(t, h, T, self._n_next, x)
+        for n in instants:
             self.sample(n * T, x)
-        self._n_next = max(self._n_next, n_end)
+        self._n_next = max(self._n_next, instants.stop)
         return self.tau_ref
 
     def check_step(self, h: float) -> None:
         """ValueError if the first step of length h, from t = 0, would span more than ``MAX_SAMPLES_PER_STEP``."""
-        self._check_samples(h, math.ceil(h / self.params.sample_period - RATIO_TOL))
-
-    def _check_samples(self, h: float, n: int) -> None:
-        if n > MAX_SAMPLES_PER_STEP:
-            raise ValueError(f"a step of {h!r} s spans {n} samples of {self.params.sample_period!r} s; "
-                             f"at most {MAX_SAMPLES_PER_STEP} are allowed per step")
+        period = self.params.sample_period
+        check_samples(h, math.ceil(h / period - RATIO_TOL), period)
 
     def sample(self, t: float, x) -> float:
         """Compute τ_ref from the state x at sample time t and update the mode. [N m]

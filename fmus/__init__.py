@@ -1,4 +1,4 @@
-"""The three FMUs (BicycleAcrobot, DCMotorDrive, Supervisor): build, staleness, host support.
+"""The four FMUs (BicycleAcrobot, DCMotorDrive, Supervisor, Sensors): build, staleness, host support.
 
 ``build_all(out_dir)``, ``is_stale(out_dir)``, ``host_env_lines()``, ``Fmu`` (the fmpy wrapper of the
 master, the tests and the tools) and its ``FmuError``, ``FMU_NAMES`` and ``DEFAULT_OUT``;

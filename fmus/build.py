@@ -33,7 +33,7 @@ def _default_out() -> Path:
 
 
 DEFAULT_OUT = _default_out()
-FMU_NAMES = ("BicycleAcrobot", "DCMotorDrive", "Supervisor")
+FMU_NAMES = ("BicycleAcrobot", "DCMotorDrive", "Supervisor", "Sensors")
 BUILD_INFO = "resources/acrobike_build.json"
 _SOURCE_DIRS = ("plant", "motor", "controller", "fmus")
 _PROJECT_PACKAGES = ("plant", "motor", "controller")
@@ -102,7 +102,7 @@ def read_build_info(fmu: Path) -> dict | None:
 
 
 def is_stale(out_dir: Path = DEFAULT_OUT) -> bool:
-    """True if any of the three FMUs in out_dir is missing or was built from other sources."""
+    """True if any of the FMUs in out_dir is missing or was built from other sources."""
     current = source_hash()
     for name in FMU_NAMES:
         info = read_build_info(Path(out_dir) / f"{name}.fmu")
@@ -192,7 +192,7 @@ def _build_one(spec, out_dir: Path, work: Path, digest: str, library: bytes) -> 
 
 
 def build_all(out_dir: Path = DEFAULT_OUT) -> dict[str, Path]:
-    """Build the three FMUs into out_dir; returns {model name: path}. Byte-identical on rebuild."""
+    """Build the four FMUs into out_dir; returns {model name: path}. Byte-identical on rebuild."""
     from .variables import all_specs
 
     out_dir = Path(out_dir)
@@ -214,7 +214,7 @@ def build_all(out_dir: Path = DEFAULT_OUT) -> dict[str, Path]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m fmus.build [--out DIR] [--if-stale]``: build the three FMUs; exit code 0."""
+    """``python -m fmus.build [--out DIR] [--if-stale]``: build the four FMUs; exit code 0."""
     parser = argparse.ArgumentParser(prog="python -m fmus.build", description=__doc__)
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"output directory (default {DEFAULT_OUT})")
     parser.add_argument("--if-stale", action="store_true", help="build only if missing or out of date")

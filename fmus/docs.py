@@ -44,6 +44,7 @@ plant's `J_rotor` to the drive's `J_rotor` and its `gear_ratio` to the drive's `
 | BicycleAcrobot | any h > 0: ceil(h/max_substep) RK4 sub-steps, at most 100000 per doStep |
 | DCMotorDrive | an integer multiple (at most 100000) or an integer fraction of `T_s`; any other h is refused with fmi2Discard |
 | Supervisor | any h > 0: it samples at every instant n·sample_period in [t, t+h), at most 100000, with the inputs held over the step, and holds the last sample's torque |
+| Sensors | any h > 0: it measures at every instant n·sample_period in [t, t+h), at most 100000, and holds the last measurement |
 
 So `fmpy.simulate_fmu` with its defaults (an output interval of 64·stepSize here) runs each FMU to
 its DefaultExperiment stop time.
@@ -188,6 +189,12 @@ STANDALONE = {
     "DCMotorDrive": (("tau", "i_a", "v_a"), (0.0, 5e-4, 1e-3, 1.5e-3, 2e-3, 3e-3, 5e-3, 1e-2),
                      "A 5 N m step of `tau_ref` with the pendulum at rest: the current loop brings the torque "
                      "to 5 N m in about 1.5 ms, overshoots by about 5 % and settles within 5 ms."),
+    "Sensors": (("theta_b_m", "theta_p_m", "omega_b_m", "omega_p_m"), (0.0, 1e-3, 2e-3, 5e-3, 0.01, 0.05, 0.1),
+                "The plant held at rest at (0.5°, 1°), measured by the start values' plausible sensors: the "
+                "potentiometer's 0.083° steps and noise, the IMU's 0.05° noise and drifting bias, and rates "
+                "by difference (Eq. 3.36) through a 5 ms low-pass (Eq. 3.37), which turn the angles' noise "
+                "into rate errors of up to about 0.25 rad/s. With every noise, bias and drift 0, rate_estimator 0 and no delay it "
+                "passes the state through."),
     "Supervisor": (("tau_ref", "mode"), (0.0, 1e-3, 0.1),
                    "Inputs held at the default scenario's state (0.5°, 1°, at rest), inside the LQR region: "
                    "from the first sample it is in mode 3 (LQR) with the torque −K·x. The Supervisor acts "
@@ -229,7 +236,23 @@ def _supervisor_alone(start, h, n):
             sup.do_step(k * h, h, x)
 
 
-_ALONE = {"BicycleAcrobot": _plant_alone, "DCMotorDrive": _drive_alone, "Supervisor": _supervisor_alone}
+def _sensors_alone(start, h, n):
+    from controller import RATE_ESTIMATORS, SensorParams, Sensors
+
+    codes = {code: name for name, code in RATE_ESTIMATORS.items()}
+    params = SensorParams(**{f[0]: start[f[0]] for f in SensorParams.field_info() if f[0] != "rate_estimator"},
+                          rate_estimator=codes[start["rate_estimator"]])
+    sensors = Sensors(params)
+    x = tuple(start[name] for name in ("theta_b", "theta_p", "omega_b", "omega_p"))
+    names = ("theta_b_m", "theta_p_m", "omega_b_m", "omega_p_m")
+    for k in range(n + 1):
+        yield dict(zip(names, sensors.outputs, strict=True))
+        if k < n:
+            sensors.do_step(k * h, h, x)
+
+
+_ALONE = {"BicycleAcrobot": _plant_alone, "DCMotorDrive": _drive_alone, "Supervisor": _supervisor_alone,
+          "Sensors": _sensors_alone}
 
 
 def standalone_run(name: str) -> list[tuple[float, dict]]:

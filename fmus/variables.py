@@ -1,4 +1,4 @@
-"""The variables of the three FMUs, generated from the params classes' field metadata.
+"""The variables of the four FMUs, generated from the params classes' field metadata.
 
 Each FMU is described by an ``FmuSpec``: its variables (name, type, causality, variability,
 start, unit, description, and min/max for every parameter) in valueReference order, the
@@ -24,13 +24,15 @@ from controller import (
     MODE_SWING_UP_2,
     PFL_INERTIAS,
     PLANT_MODEL_FIELDS,
+    RATE_ESTIMATORS,
     STRATEGIES,
     U0_MODES,
     ControllerParams,
+    SensorParams,
     Supervisor,
 )
 from controller.fmu_values import GAINS
-from controller.supervisor import MAX_SAMPLES_PER_STEP as SUPERVISOR_MAX_SAMPLES
+from controller.sampling import MAX_SAMPLES_PER_STEP as SAMPLED_MAX_SAMPLES
 from motor import CONTROL_MODES, DCMotorDrive, MotorParams
 from motor.drive import MAX_SAMPLES_PER_STEP as DRIVE_MAX_SAMPLES
 from motor.fmu_values import NOT_EXPOSED as MOTOR_NOT_EXPOSED
@@ -55,6 +57,13 @@ DISTURBANCE_PARAMETERS = {
 STANDALONE_THETA_B0 = math.radians(5.0)
 STANDALONE_TAU_REF = 5.0
 STANDALONE_STATE = {"theta_b": math.radians(0.5), "theta_p": math.radians(1.0), "omega_b": 0.0, "omega_p": 0.0}
+#: The Sensors FMU's start values where they differ from SensorParams' (which measure ideally): a
+#: plausible set, so that the FMU run alone shows measurement. Our assumptions, the thesis names no
+#: parts: a 12-bit converter over a 340° potentiometer, 0.05° of IMU roll noise, a slow drift, the
+#: difference estimate of Eq. 3.36 through a 5 ms low-pass (Eq. 3.37).
+STANDALONE_SENSORS = {"pot_resolution": math.radians(340.0 / 4096), "pot_noise": math.radians(0.02),
+                      "imu_noise": math.radians(0.05), "imu_drift": math.radians(0.01),
+                      "rate_estimator": "difference", "filter_time": 5e-3, "seed": 1}
 #: Bounds of the Supervisor's K_1..K_4 and K_pfl_1..K_pfl_4.
 GAIN_BOUNDS = (-1e9, 1e9)
 
@@ -295,11 +304,48 @@ def supervisor_spec() -> FmuSpec:
                 *model_and_weights]
         s.initial_dependencies.update({f"{prefix}_active_{i}": deps for i in range(1, 5)})
     s.notes.append("Any communication step works: the supervisor samples its inputs at every instant "
-                   "n*sample_period in [t, t+h) (at most " f"{SUPERVISOR_MAX_SAMPLES} per doStep) and holds the last "
+                   "n*sample_period in [t, t+h) (at most " f"{SAMPLED_MAX_SAMPLES} per doStep) and holds the last "
                    "sample's torque; inputs are held over the step.")
     return s
 
 
+def sensors_spec() -> FmuSpec:
+    """Sensors.fmu: SensorParams' fields, the rate estimator as its Integer code."""
+    defaults = SensorParams().with_(**STANDALONE_SENSORS)
+    s = FmuSpec("Sensors", "Potentiometer, IMU and rate estimator (thesis Sec. 2.2, 3.9.4), controller.Sensors",
+                ("plant", "controller"), "sensors_model",
+                default_experiment=dict(startTime=0.0, stopTime=0.1, stepSize=defaults.sample_period))
+    for name, unit, text in (("theta_b", "rad", "bicycle tilt"),
+                             ("theta_p", "rad", "pendulum angle relative to the frame"),
+                             ("omega_b", "rad/s", "bicycle tilt rate"), ("omega_p", "rad/s", "pendulum rate")):
+        s.add(name, "Real", "input", "continuous", STANDALONE_STATE[name], unit,
+              f"the plant's {text}, sampled at n*sample_period (start: the default scenario's state)")
+    for name, unit, text in (("theta_b_m", "rad", "measured bicycle tilt (IMU roll)"),
+                             ("theta_p_m", "rad", "measured pendulum angle (potentiometer)"),
+                             ("omega_b_m", "rad/s", "estimated bicycle tilt rate"),
+                             ("omega_p_m", "rad/s", "estimated pendulum rate")):
+        s.add(name, "Real", "output", "discrete", None, unit, f"{text}, at the last sample instant (after the delay)")
+    for name, default, unit, description, source, lo, hi in SensorParams.field_info():
+        default = getattr(defaults, name)
+        if name == "rate_estimator":
+            s.add(name, "Integer", "parameter", "fixed", RATE_ESTIMATORS[default], None,
+                  f"rates: {_options(RATE_ESTIMATORS)} ({source})",
+                  (min(RATE_ESTIMATORS.values()), max(RATE_ESTIMATORS.values())))
+        elif name in ("delay", "seed"):
+            s.add(name, "Integer", "parameter", "fixed", default, None, _param_text(description, source), (lo, hi))
+        else:
+            s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit), _param_text(description, source),
+                  (lo, hi))
+    s.output_dependencies = {n: [] for n in s.names("output")}
+    s.initial_dependencies = {n: [] for n in s.names("output")}
+    s.notes.append("Any communication step works: the sensors measure their inputs at every instant "
+                   f"n*sample_period in [t, t+h) (at most {SAMPLED_MAX_SAMPLES} per doStep), with the inputs held "
+                   "over the step, and hold the last measurement. "
+                   "With every noise, bias and drift 0, no quantisation, rate_estimator 0 (true) and no delay the "
+                   "outputs are the inputs at the sample instants, bit for bit.")
+    return s
+
+
 def all_specs() -> dict[str, FmuSpec]:
-    """The three FmuSpecs by FMU name."""
-    return {s.name: s for s in (plant_spec(), motor_spec(), supervisor_spec())}
+    """The four FmuSpecs by FMU name."""
+    return {s.name: s for s in (plant_spec(), motor_spec(), supervisor_spec(), sensors_spec())}

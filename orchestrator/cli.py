@@ -255,7 +255,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("csv")
     p.add_argument("--out", help="the file, .gif or .mp4 (default: beside the CSV)")
     p.set_defaults(func=_cmd_animate)
-    p = sub.add_parser("build-fmus", help="build the three FMUs")
+    p = sub.add_parser("build-fmus", help="build the four FMUs")
     p.add_argument("--out", help="output folder (default: the --fmu-dir default)")
     p.set_defaults(func=_cmd_build_fmus)
     p = sub.add_parser("validate", help="validate the built FMUs with fmpy")

@@ -26,7 +26,7 @@ def simulate(scenario: Scenario, direct: bool = False, fmu_dir: Path = DEFAULT_F
         From ``load_scenario``, changed with ``Scenario.with_set``.
     direct : bool
         True: the same models in-process (``direct.simulate_direct``), no FMI. False: the scenario's
-        SSP system of the three FMUs in ``fmu_dir``, stepped by ``master.co_simulate``.
+        SSP system of the FMUs in ``fmu_dir``, stepped by ``master.co_simulate``.
     fmu_dir : Path
         Current FMUs (``acrobike build-fmus``); build/fmus in a checkout, the user's cache installed.
     progress : callable, optional
@@ -36,7 +36,7 @@ def simulate(scenario: Scenario, direct: bool = False, fmu_dir: Path = DEFAULT_F
         ``orchestrator.interrupt.Interrupted`` (the FMUs freed).
     ssp : Path, optional
         Through the FMUs: where to keep the run's system (.ssp: the SSD with the scenario's
-        ParameterBindings and step sizes, and the three FMUs), which libcosim also runs; written only
+        ParameterBindings and step sizes, and its FMUs), which libcosim also runs; written only
         when the run goes to its end. None: a temporary file.
 
     Returns

@@ -117,7 +117,7 @@ def test_missing_fmus_are_reported(tmp_path):
 def test_validate_and_host_env(fmu_dir):
     result = acrobike("--fmu-dir", str(fmu_dir), "validate")
     assert result.returncode == 0, result.stderr
-    assert result.stdout.count(": valid") == 3
+    assert result.stdout.count(": valid") == 4
     env = acrobike("host-env")
     lines = env.stdout.splitlines()
     assert env.returncode == 0 and lines[0].startswith("LD_PRELOAD=") and lines[1].startswith("PYTHONPATH=")

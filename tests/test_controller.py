@@ -234,7 +234,7 @@ def test_a_long_step_samples_at_every_instant_it_spans_with_the_inputs_held():
 
 
 def test_a_step_spanning_more_samples_than_allowed_is_refused():
-    from controller.supervisor import MAX_SAMPLES_PER_STEP
+    from controller.sampling import MAX_SAMPLES_PER_STEP
 
     s = Supervisor(ControllerParams(sample_period=1e-6))
     with pytest.raises(ValueError, match=f"spans {MAX_SAMPLES_PER_STEP + 1} samples"):

@@ -80,7 +80,7 @@ def test_each_fmu_bundles_its_code_under_its_own_names(fmu_paths):
             assert not [n for n in z.namelist() if n.endswith(".pyc")]
         packages.add(info["private_package"])
         modules.add(info["slave_module"])
-    assert len(packages) == len(modules) == 3
+    assert len(packages) == len(modules) == len(FMU_NAMES)
 
 
 def test_build_is_reproducible_and_staleness(fmu_dir, tmp_path, monkeypatch):

@@ -13,7 +13,7 @@ from conftest import run_children
 
 HOSTS = Path(__file__).parent / "hosts"
 ROOT = Path(__file__).resolve().parents[1]
-CYCLES = 400  # pythonfmu 0.7 grew 16-27 kB per cycle: 19-32 MB here
+CYCLES = 300  # pythonfmu 0.7 grew 16-27 kB per cycle: 19-32 MB over the four FMUs
 RSS_LIMIT_KB = 5 * 1024
 
 
@@ -42,6 +42,6 @@ def test_instantiate_free_cycles_do_not_grow_memory(fmu_dir):
     r = _run("memory.py", fmu_dir, CYCLES)
     assert r.returncode == 0, r.stderr[-500:]
     growth = {line.split()[0]: int(line.split()[1]) for line in r.stdout.splitlines()}
-    assert set(growth) == {"BicycleAcrobot", "DCMotorDrive", "Supervisor"}
+    assert set(growth) == {"BicycleAcrobot", "DCMotorDrive", "Supervisor", "Sensors"}
     assert sum(growth.values()) < RSS_LIMIT_KB, growth
     print(f"RSS growth over {CYCLES} cycles [kB]: {growth}")

@@ -24,29 +24,29 @@ HOSTS = Path(__file__).parent / "hosts"
 RUNS, RUNS_SLOW = 3, 20
 
 
-def _three_fmus_exit_cleanly(fmu_dir, mode, runs):
-    results = run_children([[sys.executable, str(HOSTS / "three_fmus.py"), str(fmu_dir), mode]] * runs)
+def _all_fmus_exit_cleanly(fmu_dir, mode, runs):
+    results = run_children([[sys.executable, str(HOSTS / "all_fmus.py"), str(fmu_dir), mode]] * runs)
     bad = [(r.returncode, r.stderr[-300:]) for r in results if r.returncode != 0 or not r.stdout.startswith("done")]
     assert not bad, f"{len(bad)} of {runs} runs failed: {bad[:3]}"
     assert len({r.stdout for r in results}) == 1  # and they all computed the same thing
 
 
 @pytest.mark.parametrize("mode", ["free", "keep"])
-def test_plain_fmpy_host_with_the_three_fmus_exits_cleanly(fmu_dir, mode):
-    """All three FMUs at once in a closed loop; then terminate and fmi2FreeInstance with the
+def test_plain_fmpy_host_with_all_fmus_exits_cleanly(fmu_dir, mode):
+    """All four FMUs at once in a closed loop; then terminate and fmi2FreeInstance with the
     library left loaded (free), or exit with the instances alive (keep)."""
-    _three_fmus_exit_cleanly(fmu_dir, mode, RUNS)
+    _all_fmus_exit_cleanly(fmu_dir, mode, RUNS)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("mode", ["free", "keep"])
-def test_plain_fmpy_host_with_the_three_fmus_exits_cleanly_twenty_times(fmu_dir, mode):
-    _three_fmus_exit_cleanly(fmu_dir, mode, RUNS_SLOW)
+def test_plain_fmpy_host_with_all_fmus_exits_cleanly_twenty_times(fmu_dir, mode):
+    _all_fmus_exit_cleanly(fmu_dir, mode, RUNS_SLOW)
 
 
 def test_unloading_the_library_after_free_exits_cleanly(fmu_dir):
     """fmpy's freeInstance also unloads the library (dlclose); the library stays mapped."""
-    results = run_children([[sys.executable, str(HOSTS / "three_fmus.py"), str(fmu_dir), "unload"]] * 2)
+    results = run_children([[sys.executable, str(HOSTS / "all_fmus.py"), str(fmu_dir), "unload"]] * 2)
     assert [r.returncode for r in results] == [0] * 2, results[0].stderr[-300:]
 
 

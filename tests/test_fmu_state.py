@@ -17,6 +17,11 @@ CASES = {
     "Supervisor": ({"strategy": 2}, lambda f, t: f.set(theta_b=0.3 * math.sin(3 * t), theta_p=2.0 * math.sin(5 * t),
                                                        omega_b=0.9 * math.cos(3 * t), omega_p=10 * math.cos(5 * t)),
                    ("tau_ref", "mode"), 2.5e-4),
+    # noise, a drifting bias, the filtered difference estimate and a delay queue
+    "Sensors": ({"imu_drift": 1e-3, "delay": 3, "gyro_noise": 0.01, "rate_estimator": 2},
+                lambda f, t: f.set(theta_b=0.3 * math.sin(3 * t), theta_p=2.0 * math.sin(5 * t),
+                                   omega_b=0.9 * math.cos(3 * t), omega_p=10 * math.cos(5 * t)),
+                ("theta_b_m", "theta_p_m", "omega_b_m", "omega_p_m"), 2.5e-4),
     # the learned throw carries its identification (normal equations) and learning in the state
     "Supervisor/learned_throw": ({"strategy": 6},
                                  lambda f, t: f.set(theta_b=0.5 * math.sin(3 * t), theta_p=1.8 * math.sin(5 * t),

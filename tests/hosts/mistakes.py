@@ -28,8 +28,10 @@ for name in NAMES:
     f.setupExperiment(startTime=0.0)
     f.enterInitializationMode()
     f.exitInitializationMode()
-    real_out = {"BicycleAcrobot": "theta_b", "DCMotorDrive": "tau", "Supervisor": "tau_ref"}[name]
-    integer = {"BicycleAcrobot": "at_limit_b", "DCMotorDrive": "control_mode", "Supervisor": "mode"}[name]
+    real_out = {"BicycleAcrobot": "theta_b", "DCMotorDrive": "tau", "Supervisor": "tau_ref",
+                "Sensors": "theta_b_m"}[name]
+    integer = {"BicycleAcrobot": "at_limit_b", "DCMotorDrive": "control_mode", "Supervisor": "mode",
+               "Sensors": "delay"}[name]
     cases = [
         ("getReal", fn["fmi2GetReal"], vrs(9999), "value reference 9999"),
         ("getReal of an Integer", fn["fmi2GetReal"], vrs(vr[integer]), f"({integer}) is Integer, not Real"),

@@ -1,0 +1,163 @@
+"""The sensors and the rate estimator (controller.sensors): pass-through, each error, Eq. 3.36-3.37,
+the delay, the seed, the state."""
+
+import math
+
+import numpy as np
+import pytest
+
+from controller.sensors import DRIFT, GYRO, IMU, POT, SensorParams, Sensors, gaussian
+
+T = 1e-3
+
+
+def _states(n, seed=1):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-0.5, 0.5, size=(n, 4))
+
+
+def _run(params, xs):
+    s = Sensors(params)
+    return np.array([s.do_step(k * T, T, x) for k, x in enumerate(xs)])
+
+
+def test_with_nothing_set_the_outputs_are_the_inputs_bit_for_bit():
+    xs = _states(500)
+    out = _run(SensorParams(), xs)
+    assert np.array_equal(out, xs)
+    assert SensorParams().passes_through and not SensorParams(imu_bias=1e-3).passes_through
+
+
+def test_any_step_samples_at_the_instants_n_T_and_holds():
+    s = Sensors(SensorParams(sample_period=2e-3))
+    x1, x2 = (0.1, 0.2, 0.3, 0.4), (0.5, 0.6, 0.7, 0.8)
+    assert s.do_step(0.0, 1e-3, x1) == x1      # sample 0 at t = 0
+    assert s.do_step(1e-3, 1e-3, x2) == x1     # no instant in [1, 2) ms: held
+    assert s.do_step(2e-3, 5e-3, x2) == x2     # instants 2, 4, 6 ms
+
+
+def test_the_potentiometer_quantises_to_its_resolution_after_its_noise():
+    q = math.radians(360.0 / 4096)
+    xs = _states(2000)
+    out = _run(SensorParams(pot_resolution=q), xs)
+    np.testing.assert_allclose(out[:, 1] / q, np.round(out[:, 1] / q), atol=1e-9)
+    assert np.abs(out[:, 1] - xs[:, 1]).max() <= q / 2 + 1e-15
+    np.testing.assert_array_equal(out[:, 0], xs[:, 0])
+
+
+@pytest.mark.parametrize("name, column", [("pot_noise", 1), ("imu_noise", 0)])
+def test_white_noise_has_the_standard_deviation_asked_for(name, column):
+    sigma, n = 1e-3, 20000
+    xs = np.zeros((n, 4))
+    out = _run(SensorParams(**{name: sigma}), xs)
+    assert np.std(out[:, column]) == pytest.approx(sigma, rel=0.03)
+    assert abs(np.mean(out[:, column])) < 3 * sigma / math.sqrt(n)
+    assert abs(np.corrcoef(out[1:, column], out[:-1, column])[0, 1]) < 0.03, "white: no correlation"
+    np.testing.assert_array_equal(out[:, 1 - column], 0.0)
+
+
+def test_the_imu_bias_drifts_as_a_random_walk():
+    drift, n = math.radians(0.1), 20000  # 0.1 °/√s
+    out = _run(SensorParams(imu_bias=0.01, imu_drift=drift), np.zeros((n, 4)))
+    steps = np.diff(out[:, 0])
+    assert out[0, 0] == 0.01, "the walk starts at the bias"
+    assert np.std(steps) == pytest.approx(drift * math.sqrt(T), rel=0.03)
+    assert abs(np.corrcoef(steps[1:], steps[:-1])[0, 1]) < 0.03, "independent increments"
+
+
+def test_eq_3_36_difference_without_filter_and_eq_3_37_low_pass():
+    t = np.arange(300) * T
+    xs = np.column_stack([0.2 * t, np.sin(5.0 * t), np.zeros_like(t), np.zeros_like(t)])
+    raw = _run(SensorParams(rate_estimator="difference"), xs)
+    np.testing.assert_array_equal(raw[1:, 3], np.diff(xs[:, 1]) / T)
+    assert raw[0, 3] == 0.0, "no sample before the first"
+    tf = 0.02
+    filtered = _run(SensorParams(rate_estimator="difference", filter_time=tf), xs)
+    a = math.exp(-T / tf)
+    # the ramp's rate 0.2 through 1/(1 + T_f s) for a held input: y_k = a·y_(k-1) + (1 − a)·0.2 from sample 1
+    y, ys = 0.0, [0.0]
+    for _ in range(299):
+        y = a * y + (1 - a) * 0.2
+        ys.append(y)
+    np.testing.assert_allclose(filtered[:, 2], ys, rtol=0, atol=1e-12)
+    k63 = int(np.argmax(filtered[:, 2] >= 0.2 * (1 - math.exp(-1))))
+    assert k63 * T == pytest.approx(tf, abs=2 * T), "time constant T_f"
+
+
+def test_the_gyro_gives_the_bicycle_rate_with_its_noise_and_the_pendulum_rate_by_difference():
+    xs = _states(4000)
+    out = _run(SensorParams(rate_estimator="gyro", gyro_noise=0.01), xs)
+    assert np.std(out[:, 2] - xs[:, 2]) == pytest.approx(0.01, rel=0.05)
+    np.testing.assert_array_equal(out[1:, 3], np.diff(xs[:, 1]) / T)
+
+
+def test_a_delay_of_d_samples_outputs_the_measurement_of_d_samples_earlier():
+    xs = _states(100)
+    out = _run(SensorParams(delay=3), xs)
+    np.testing.assert_array_equal(out[3:], xs[:-3])
+    np.testing.assert_array_equal(out[:3], np.repeat(xs[:1], 3, axis=0))
+
+
+def test_the_seed_reproduces_the_noise_and_another_seed_changes_it():
+    p = SensorParams(imu_noise=1e-3, pot_noise=1e-3, seed=7)
+    xs = np.zeros((200, 4))
+    assert np.array_equal(_run(p, xs), _run(p, xs))
+    assert not np.array_equal(_run(p, xs), _run(p.with_(seed=8), xs))
+    draws = {(c, n): gaussian(7, n, c) for c in (POT, IMU, DRIFT, GYRO) for n in range(3)}
+    assert len(set(draws.values())) == len(draws), "channels and samples draw differently"
+    many = np.array([gaussian(3, n, IMU) for n in range(50000)])
+    assert abs(many.mean()) < 0.02 and many.std() == pytest.approx(1.0, abs=0.02)
+    assert np.all(np.isfinite(many))
+
+
+def test_state_round_trip_continues_bit_for_bit():
+    p = SensorParams(imu_noise=1e-3, imu_drift=1e-3, pot_resolution=1e-4, rate_estimator="difference",
+                     filter_time=0.01, delay=2, seed=5)
+    xs = _states(60)
+    a = Sensors(p)
+    for k in range(30):
+        a.do_step(k * T, T, xs[k])
+    b = Sensors(p)
+    b.set_state(a.get_state())
+    for k in range(30, 60):
+        assert a.do_step(k * T, T, xs[k]) == b.do_step(k * T, T, xs[k])
+    with pytest.raises(ValueError, match="not a sensor state"):
+        b.set_state(a.get_state()[:-1])
+
+
+@pytest.mark.parametrize("change, message", [({"rate_estimator": "kalman"}, "rate_estimator must be one of"),
+                                             ({"pot_noise": -1.0}, "pot_noise"), ({"delay": 1.5}, "integer"),
+                                             ({"delay": 2000}, "delay")])
+def test_bad_parameters_are_refused(change, message):
+    with pytest.raises(ValueError, match=message):
+        SensorParams(**change)
+
+
+def test_a_step_over_too_many_samples_is_refused():
+    with pytest.raises(ValueError, match="spans 100001 samples"):
+        Sensors(SensorParams(sample_period=1e-6)).do_step(0.0, 0.100001, (0.0, 0.0, 0.0, 0.0))
+
+
+IDEAL = {"pot_resolution": 0.0, "pot_noise": 0.0, "imu_noise": 0.0, "imu_drift": 0.0, "rate_estimator": 0}
+
+
+def test_the_fmu_with_ideal_sensors_passes_the_state_through_bit_for_bit(load):
+    f = load("Sensors").init(IDEAL)
+    names = ("theta_b", "theta_p", "omega_b", "omega_p")
+    for k, x in enumerate(_states(200)):
+        f.set(**dict(zip(names, x, strict=True)))
+        assert f.step(k * T, T) == 0
+        assert f.get(*(n + "_m" for n in names)) == tuple(x)
+
+
+def test_the_fmu_measures_as_the_python_model_with_the_same_seed(load):
+    """The FMU's start values (plausible sensors, seed 1) against controller.Sensors, to the bit."""
+    from fmus.variables import STANDALONE_SENSORS
+
+    f = load("Sensors").init()
+    ref = Sensors(SensorParams().with_(**STANDALONE_SENSORS))
+    names = ("theta_b", "theta_p", "omega_b", "omega_p")
+    for k, x in enumerate(_states(300)):
+        f.set(**dict(zip(names, x, strict=True)))
+        assert f.step(k * T, T) == 0
+        assert f.get(*(n + "_m" for n in names)) == ref.do_step(k * T, T, x)
