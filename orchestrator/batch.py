@@ -71,6 +71,9 @@ class Batch:
         self.rows = int(np.max(self.ints[:, N_STEPS] // self.ints[:, N_OUT] + 1)) if n else 0
 
     def _pack(self, i: int, setup: Setup) -> None:
+        if setup.sensors is not None:
+            raise ValueError("the batch engine does not model the sensors yet; run this setup on the scalar "
+                             "engine (simulate_direct, or engine='scalar' in a sweep)")
         b = build(setup)
         h_plant, h_ctrl = b.n_plant * b.h, b.n_ctrl * b.h
         n_sub, dt = b.plant.substeps(h_plant)

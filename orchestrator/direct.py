@@ -1,7 +1,7 @@
 """Direct simulation: plant, motor drive and controller composed in-process (no FMI).
 
 It steps the blocks in the signal-flow order the co-simulation master uses (Gauss-Seidel:
-controller → motor → plant) on a common base step, each block at its own communication
+sensors → controller → motor → plant) on a common base step, each block at its own communication
 step, so it is the reference the FMUs and the master are held to.
 
 Recorded row at time t: the plant's state at t, and the controller and actuator outputs
@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from controller import ControllerParams, Supervisor
+from controller import ControllerParams, SensorParams, Sensors, Supervisor
 from motor import DCMotorDrive, MotorParams
 from plant import BicyclePlant, PlantParams, Pulse
 from plant.tolerances import RATIO_TOL
@@ -106,11 +106,12 @@ class Rates:
     motor: float = 1e-4
     controller: float = 1e-3
     output: float = 1e-3
+    sensors: float = 1e-3
 
     @property
     def base(self) -> float:
         """The base step: the shortest of the communication steps [s]."""
-        return min(self.plant, self.motor, self.controller)
+        return min(self.plant, self.motor, self.controller, self.sensors)
 
     def ratio(self, name: str) -> int:
         """The block's step as a whole number of base steps; a non-integer ratio raises ValueError."""
@@ -126,6 +127,7 @@ class Setup:
     controller: ControllerParams = field(default_factory=ControllerParams)
     controller_model: PlantParams | None = None  # the controller's model of the plant; None: exact
     motor: MotorParams | None = None  # None: ideal actuator, τ = τ_ref
+    sensors: SensorParams | None = None  # None: the controller sees the plant's state
     x0: tuple = (0.0, 0.0, 0.0, 0.0)
     disturbance: Pulse = field(default_factory=Pulse)
     rates: Rates = field(default_factory=Rates)
@@ -146,6 +148,8 @@ class Blocks:
     n_ctrl: int
     n_out: int
     n_steps: int
+    sensors: Sensors | None = None
+    n_sens: int = 1
 
 
 def build(setup: Setup) -> Blocks:
@@ -162,13 +166,15 @@ def build(setup: Setup) -> Blocks:
     plant.reset(*setup.x0)
     ctrl = Supervisor(setup.controller, setup.controller_model or setup.plant)
     drive = DCMotorDrive(setup.motor) if setup.motor is not None else None
+    sensors = Sensors(setup.sensors) if setup.sensors is not None else None
     # steps the blocks would refuse in the loop are refused here, before it
     plant.substeps(n_plant * rates.base)
     check_push(setup.disturbance, n_plant * rates.base)
     ctrl.check_step(n_ctrl * rates.base)
     if drive is not None:
         drive.step_ratio(n_motor * rates.base)
-    return Blocks(plant, ctrl, drive, rates.base, n_plant, n_motor, n_ctrl, n_out, n_steps)
+    n_sens = rates.ratio("sensors") if sensors is not None else 1
+    return Blocks(plant, ctrl, drive, rates.base, n_plant, n_motor, n_ctrl, n_out, n_steps, sensors, n_sens)
 
 
 def check_push(pulse: Pulse, h_plant: float) -> None:
@@ -237,6 +243,8 @@ def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> 
     h, n_plant, n_motor, n_ctrl, n_out, n_steps = (blocks.h, blocks.n_plant, blocks.n_motor, blocks.n_ctrl,
                                                    blocks.n_out, blocks.n_steps)
     h_plant, h_motor, h_ctrl = n_plant * h, n_motor * h, n_ctrl * h
+    sensors, n_sens = blocks.sensors, blocks.n_sens
+    seen = plant.x  # what the controller sees: the state, or the sensors' outputs
 
     rows = np.zeros(n_steps // n_out + 1, dtype=RECORD_DTYPE)
     tau = tau_ref = 0.0
@@ -247,8 +255,12 @@ def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> 
         t = k * h
         x = plant.x
         if k < n_steps:
+            if sensors is None:
+                seen = x
+            elif k % n_sens == 0:
+                seen = sensors.do_step(t, n_sens * h, x)
             if k % n_ctrl == 0:
-                tau_ref = ctrl.do_step(t, h_ctrl, x)
+                tau_ref = ctrl.do_step(t, h_ctrl, seen)
             if drive is None:
                 tau = tau_ref
             elif k % n_motor == 0:

@@ -19,14 +19,16 @@ from functools import cache
 from typing import Any
 
 from controller import ControllerParams
+from controller import SensorParams
 from controller.fmu_values import from_fmu_values as controller_values
+from controller.fmu_values import sensor_params_from_fmu_values as sensor_values
 from motor import MotorParams
 from motor.fmu_values import from_fmu_values as motor_values
 from plant import PlantParams
 from plant.fmu_values import PUSH
 from plant.fmu_values import from_fmu_values as plant_values
 
-INSTANCE_FMUS = {"plant": "BicycleAcrobot", "motor": "DCMotorDrive", "controller": "Supervisor"}
+INSTANCE_FMUS = {"plant": "BicycleAcrobot", "motor": "DCMotorDrive", "controller": "Supervisor", "sensors": "Sensors"}
 #: the plant FMU's push parameters -> Pulse fields; a scenario sets them in its [disturbance]
 DISTURBANCE_NAMES = PUSH
 
@@ -161,3 +163,8 @@ def controller_from(values: dict[str, Any]) -> tuple[ControllerParams, PlantPara
     """(ControllerParams, the controller's PlantParams model) from controller parameters
     (``controller.fmu_values``, the FMU's own mapping)."""
     return controller_values(_complete("controller", values))
+
+
+def sensors_from(values: dict[str, Any]) -> SensorParams:
+    """SensorParams from sensors parameters (``controller.fmu_values``, the FMU's own mapping)."""
+    return sensor_values(_complete("sensors", values))

@@ -23,7 +23,8 @@ from plant import BicyclePlant, Pulse
 
 from .direct import Rates, Setup, base_steps, check_push
 from .numbers import NUMBERS, OUTCOMES, THESIS_OUTCOMES
-from .parameters import DISTURBANCE_NAMES, controller_from, motor_from, parameter_table, plant_from, resolve_name
+from .parameters import (DISTURBANCE_NAMES, controller_from, motor_from, parameter_table, plant_from, resolve_name,
+                         sensors_from)
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 
@@ -46,7 +47,8 @@ def parse_value(raw: str, text: str) -> Any:
         return tomllib.loads(f"value = {raw.strip()}")["value"]
     except tomllib.TOMLDecodeError:
         raise ValueError(f"--set {text!r}: value {raw!r} is not a number or true/false") from None
-SYSTEMS = {"ideal": ("controller", "plant"), "motor": ("controller", "motor", "plant")}
+SYSTEMS = {"ideal": ("controller", "plant"), "motor": ("controller", "motor", "plant"),
+           "ideal_sensors": ("sensors", "controller", "plant"), "motor_sensors": ("sensors", "controller", "motor", "plant")}
 PHYSICAL_PLANT_NAMES = [n for n in parameter_table("plant") if n in parameter_table("controller")]  # the model
 GAIN_NAMES = {gain: gain_names(gain) for gain in GAINS}
 
@@ -124,7 +126,7 @@ class Scenario:
                 raise ValueError(f"controller.{given[0]} is used only with controller.design_{prefix} = false")
         setup = self.to_setup()
         BicyclePlant(setup.plant, setup.limit_model, setup.max_substep).reset(*setup.x0)  # initial state within limits
-        for block in ("plant", "motor", "controller", "output"):
+        for block in ("plant", "motor", "controller", "output", "sensors"):
             self.rates.ratio(block)
         check_push(self.disturbance, self.rates.plant)
         base_steps(self.stop_time, self.rates.base, "stop_time")
@@ -146,8 +148,9 @@ class Scenario:
         plant, limit_model, x0, max_substep = plant_from(self.params["plant"])
         controller, model = controller_from(self.fmu_parameters("controller"))
         motor = motor_from(self.params["motor"]) if "motor" in self.instances else None
+        sensors = sensors_from(self.params["sensors"]) if "sensors" in self.instances else None
         return Setup(plant=plant, limit_model=limit_model, controller=controller, controller_model=model,
-                     motor=motor, x0=x0, disturbance=self.disturbance, rates=self.rates,
+                     motor=motor, sensors=sensors, x0=x0, disturbance=self.disturbance, rates=self.rates,
                      stop_time=self.stop_time, max_substep=max_substep)
 
 
@@ -207,7 +210,7 @@ def from_dict(name: str, data: dict[str, Any]) -> Scenario:
     -------
     Scenario
     """
-    known = {"title", "source", "system", "stop_time", "rates", "plant", "motor", "controller",
+    known = {"title", "source", "system", "stop_time", "rates", "plant", "motor", "controller", "sensors",
              "disturbance", "regression"}
     for key in data:
         if key not in known:
