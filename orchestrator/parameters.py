@@ -18,8 +18,7 @@ import math
 from functools import cache
 from typing import Any
 
-from controller import ControllerParams
-from controller import SensorParams
+from controller import ControllerParams, SensorParams
 from controller.fmu_values import from_fmu_values as controller_values
 from controller.fmu_values import sensor_params_from_fmu_values as sensor_values
 from motor import MotorParams

@@ -23,8 +23,15 @@ from plant import BicyclePlant, Pulse
 
 from .direct import Rates, Setup, base_steps, check_push
 from .numbers import NUMBERS, OUTCOMES, THESIS_OUTCOMES
-from .parameters import (DISTURBANCE_NAMES, controller_from, motor_from, parameter_table, plant_from, resolve_name,
-                         sensors_from)
+from .parameters import (
+    DISTURBANCE_NAMES,
+    controller_from,
+    motor_from,
+    parameter_table,
+    plant_from,
+    resolve_name,
+    sensors_from,
+)
 
 SCENARIO_DIR = Path(__file__).parent / "scenarios"
 
@@ -47,8 +54,11 @@ def parse_value(raw: str, text: str) -> Any:
         return tomllib.loads(f"value = {raw.strip()}")["value"]
     except tomllib.TOMLDecodeError:
         raise ValueError(f"--set {text!r}: value {raw!r} is not a number or true/false") from None
+
+
 SYSTEMS = {"ideal": ("controller", "plant"), "motor": ("controller", "motor", "plant"),
-           "ideal_sensors": ("sensors", "controller", "plant"), "motor_sensors": ("sensors", "controller", "motor", "plant")}
+           "ideal_sensors": ("sensors", "controller", "plant"),
+           "motor_sensors": ("sensors", "controller", "motor", "plant")}
 PHYSICAL_PLANT_NAMES = [n for n in parameter_table("plant") if n in parameter_table("controller")]  # the model
 GAIN_NAMES = {gain: gain_names(gain) for gain in GAINS}
 

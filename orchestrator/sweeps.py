@@ -424,7 +424,6 @@ def summary_line(table: np.ndarray) -> str:
                    f"events)" if errors else "")
 
 
-
 # ----- plots --------------------------------------------------------------------------------------
 def plot_roa(table: np.ndarray, path, title: str = "", box_deg: tuple[float, float] = (0.6, 1.2)):
     """The map over (θb, θp) at the first rates of the grid: time to balance as colour, failures as
