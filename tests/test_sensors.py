@@ -217,3 +217,25 @@ def test_the_batch_engine_refuses_the_sensors_and_sweeps_take_the_scalar_engine(
     assert not batch_compiles(scenario)
     with pytest.raises(ValueError, match="does not model the sensors"):
         simulate_batch([scenario.to_setup()])
+
+
+def test_a_constant_imu_bias_leaves_the_lqr_loop_leaning_as_the_linear_model_says():
+    """θb_m = θb + b: the sampled LQR loop comes to rest where (A − BK)x = −BK·b·e1, at θb = 6.2·b,
+    θp = −106·b (Eq. 3.28, 4.16); the study counts that as standing."""
+    from controller import upright_lqr
+    from orchestrator.run import simulate
+    from orchestrator.sensors_study import stays_up, study_scenario
+    from plant import Acrobot, linearize_upright
+
+    model = Acrobot()
+    A, B = linearize_upright(model)
+    K, _ = upright_lqr(model, 0.1, 1.0)
+    rest = np.linalg.solve(A - B @ K, B @ K @ np.array([1.0, 0.0, 0.0, 0.0]))
+    b = 0.05
+    rows = simulate(study_scenario(8.0).with_set([f"sensors.imu_bias_deg={b}"]), direct=True)
+    assert rows["theta_b_deg"][-1] == pytest.approx(rest[0] * b, rel=0.02)
+    assert rows["theta_p_deg"][-1] == pytest.approx(rest[1] * b, rel=0.02)
+    table = np.zeros(2, dtype=[("final_theta_b_deg", "f8"), ("final_theta_p_deg", "f8")])
+    table[0] = (rows["theta_b_deg"][-1], rows["theta_p_deg"][-1])
+    table[1] = (30.0, -110.0)
+    assert list(stays_up(table)) == [True, False]
