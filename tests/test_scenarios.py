@@ -6,7 +6,8 @@ FMUs and the master: in full for FMU_FULL, which covers both systems, every stra
 models and the push, and for a window (at most 0.5 s and FMU_WINDOW_STEPS base steps) for the
 others; the FMUs run the same model code as the direct simulation, held to 1e-9 below. Every
 scenario in full through the FMUs, the full runs below 100 µs of the figures other than those the
-thesis-timing work singles out, and the period-halving check are in `make test-slow`.
+thesis-timing work singles out, `swingup_motor`'s full direct run (the scalar engine, 8 s) and the
+period-halving check are in `make test-slow`.
 """
 
 import numpy as np
@@ -76,8 +77,13 @@ def test_the_fmus_run_in_full_cover_strategies_limits_systems_and_the_push():
     assert {load_scenario(n).system for n in (*FMU_FULL, *AGREE_1E_9)} == {"ideal", "motor"}
 
 
+#: Full direct runs on the scalar engine (no batch kernel for their strategy) too long for `make test`
+#: (swingup_motor: 8 s); their FMU window stays in it.
+SLOW_DIRECT = ("swingup_motor",)
+
+
 def _marks(name):
-    slow = load_scenario(name).rates.base < SLOW_BELOW_BASE and name not in FULL_IN_FAST_SUITE
+    slow = (load_scenario(name).rates.base < SLOW_BELOW_BASE and name not in FULL_IN_FAST_SUITE) or name in SLOW_DIRECT
     return pytest.mark.slow if slow else ()
 
 
