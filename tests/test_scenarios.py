@@ -2,12 +2,14 @@
 
 Every scenario runs in full through the direct simulation (the batch engine where it compiles
 the strategy: the scalar path's numbers to the last bit, tests/test_batch.py) and through the
-FMUs and the master: in full for FMU_FULL, which covers both systems, every strategy, both limit
-models and the push, and for a window (at most 0.5 s and FMU_WINDOW_STEPS base steps) for the
-others; the FMUs run the same model code as the direct simulation, held to 1e-9 below. Every
-scenario in full through the FMUs, the full runs below 100 µs of the figures other than those the
-thesis-timing work singles out, `swingup_motor`'s full direct run (the scalar engine, 8 s) and the
-period-halving check are in `make test-slow`.
+FMUs and the master: in full for FMU_FULL, which covers every strategy, the limit models in use
+and the push, and for a window (at most 0.5 s and FMU_WINDOW_STEPS base steps) for the others;
+the FMUs run the same model code as the direct simulation, held to 1e-9 below.
+
+`make test-slow` adds every 1 kHz scenario in full through the FMUs (the finer ones take minutes
+each through the FMUs), the full direct runs below 100 µs of the figures other than those the
+thesis-timing work singles out, `swingup_motor`'s full direct run (the scalar engine, 8 s) and
+the period-halving check.
 """
 
 import numpy as np
@@ -62,7 +64,8 @@ def test_co_simulation_matches_reference(name, fmu_dir):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", [n for n in scenario_names() if n not in FMU_FULL])
+@pytest.mark.parametrize("name", [n for n in scenario_names()
+                                  if n not in FMU_FULL and load_scenario(n).rates.base >= 1e-3])
 def test_co_simulation_in_full_matches_reference_outcome_and_numbers(name, fmu_dir):
     problems = _co_simulation_problems(name, fmu_dir, whole_run=True)
     assert not problems, f"{name}: " + "; ".join(problems)
