@@ -239,3 +239,27 @@ def test_a_constant_imu_bias_leaves_the_lqr_loop_leaning_as_the_linear_model_say
     table[0] = (rows["theta_b_deg"][-1], rows["theta_p_deg"][-1])
     table[1] = (30.0, -110.0)
     assert list(stays_up(table)) == [True, False]
+
+
+@pytest.mark.parametrize("strategy", [1, 5])
+def test_imu_noise_reaches_the_torque_through_the_bicycle_gain(strategy):
+    """Erratum 2 in torque: the PFL-LQR's 9180 is an acceleration gain [1/s²]; through the PFL torque
+    (m̄22 = m22 − m12²/m11 = 0.108 kg m² upright) it is 992 N m/rad, like the LQR's 976 N m/rad. So 0.0063°
+    of IMU noise gives about 0.11 N m of torque noise, and 1 N m takes 0.058°."""
+    from controller import pfl_lqr, upright_lqr
+    from orchestrator.run import simulate
+    from orchestrator.sensors_study import study_scenario
+    from plant import Acrobot
+
+    model = Acrobot()
+    m11, m12, m22 = model.mass_terms(0.0)
+    gain = (abs(upright_lqr(model, 0.1, 1.0)[0][0, 0]) if strategy == 1
+            else abs(pfl_lqr(model, 1000.0, 1.0)[0][0, 0]) * (m22 - m12 * m12 / m11))
+    scenario = study_scenario().with_set([f"controller.strategy={strategy}"])
+    sigma = 0.0063
+    noisy = simulate(scenario.with_set([f"sensors.imu_noise_deg={sigma}", "sensors.seed=1"]), direct=True)
+    clean = simulate(scenario, direct=True)
+    late = noisy["time"] > 3.0
+    torque_noise = np.std(noisy["tau"][late] - clean["tau"][late])
+    assert torque_noise == pytest.approx(gain * math.radians(sigma), rel=0.1)
+    assert 0.09 < torque_noise < 0.13
