@@ -6,8 +6,9 @@ without or with (``--push``) the default scenario's push of 5.1 N m for 100 ms, 
 *stays up* when it ends off the stops with the pendulum inside the LQR's workspace (|θb| < 29°,
 |θp| < 100°); a constant IMU bias b leaves the loop at rest at θb = 6.2·b, θp = −106·b, which
 stays up. Each noise level runs over ``SEEDS`` seeds; the deterministic errors (bias,
-quantisation, delay) once. Prints one line per level (the worst final |θb| and |θp| too) and
-writes the table to ``--out``.
+quantisation, delay) once. The filter's T_f is studied with the rates by difference of angles with
+0.02° of noise each. ``--strategy 5`` studies the PFL-LQR instead. Prints one line per level (the
+worst final |θb| and |θp| too) and writes the table to ``--out``.
 """
 
 from __future__ import annotations
@@ -25,14 +26,17 @@ from .sweeps import sweep
 SEEDS = 8
 IDEAL = {"pot_resolution": 0.0, "pot_noise": 0.0, "imu_noise": 0.0, "imu_bias": 0.0, "imu_drift": 0.0,
          "gyro_noise": 0.0, "rate_estimator": 0, "filter_time": 0.0, "delay": 0, "seed": 0}
-#: (the --set name, its values, whether it is random) for each error studied.
+#: The rates by difference (Eq. 3.36) of angles with 0.02° of noise each, for the filter's T_f (Eq. 3.37).
+DIFFERENCE = ("sensors.rate_estimator=1", "sensors.imu_noise_deg=0.02", "sensors.pot_noise_deg=0.02")
+#: (the --set name, its values, whether it is random, the other settings) for each error studied.
 ERRORS = (
-    ("sensors.imu_noise_deg", (0.005, 0.01, 0.02, 0.05, 0.1, 0.2), True),
-    ("sensors.pot_noise_deg", (0.005, 0.01, 0.02, 0.05, 0.1, 0.2), True),
-    ("sensors.imu_drift_deg", (0.001, 0.002, 0.005, 0.01, 0.02, 0.05), True),
-    ("sensors.imu_bias_deg", (-0.2, -0.1, -0.05, -0.02, 0.02, 0.05, 0.1, 0.2), False),
-    ("sensors.pot_resolution_deg", (0.01, 0.02, 0.05, 0.083, 0.1, 0.2), False),
-    ("sensors.delay", (1, 2, 3, 5, 10, 20), False),
+    ("sensors.imu_noise_deg", (0.005, 0.01, 0.02, 0.05, 0.1, 0.2), True, ()),
+    ("sensors.pot_noise_deg", (0.005, 0.01, 0.02, 0.05, 0.1, 0.2), True, ()),
+    ("sensors.imu_drift_deg", (0.001, 0.002, 0.005, 0.01, 0.02, 0.05), True, ()),
+    ("sensors.imu_bias_deg", (-0.2, -0.1, -0.05, -0.02, 0.02, 0.05, 0.1, 0.2), False, ()),
+    ("sensors.pot_resolution_deg", (0.01, 0.02, 0.05, 0.083, 0.1, 0.2), False, ()),
+    ("sensors.delay", (1, 2, 3, 5, 10, 20), False, ()),
+    ("sensors.filter_time", (0.0, 0.001, 0.002, 0.005, 0.01, 0.02, 0.05), True, DIFFERENCE),
 )
 
 
@@ -60,14 +64,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=Path("results") / "sensors_study.csv")
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--push", action="store_true", help="with the default scenario's push, at 2 s")
+    parser.add_argument("--strategy", type=int, default=1, help="the Supervisor's strategy (1 LQR, 5 PFL-LQR)")
     args = parser.parse_args(argv)
-    scenario = study_scenario(push=args.push)
+    scenario = study_scenario(push=args.push).with_set([f"controller.strategy={args.strategy}"])
     lines = ["error,value,seeds,stays_up,peak_tau,worst_final_theta_b_deg,worst_final_theta_p_deg"]
-    for name, values, random in ERRORS:
+    for name, values, random, others in ERRORS:
+        base = scenario.with_set(list(others)) if others else scenario
         vary = {name: np.array(values, dtype=float)}
         if random:
             vary["sensors.seed"] = np.arange(1, SEEDS + 1, dtype=float)
-        table = sweep(scenario, vary=vary, workers=args.workers, progress=False)
+        table = sweep(base, vary=vary, workers=args.workers, progress=False)
         column = name.replace(".", "_")
         up = stays_up(table)
         for value in values:
