@@ -29,6 +29,10 @@ pythonfmu itself need not be installed: each FMU carries its runtime modules. Li
 | `BicycleAcrobot.omega_p` | `DCMotorDrive.omega_p` |
 | `BicycleAcrobot.theta_b`, `theta_p`, `omega_b`, `omega_p` | the `Supervisor` inputs of the same names |
 
+With the sensors between plant and Supervisor, the plant's four states go to the `Sensors` inputs of
+the same names, and `Sensors.theta_b_m`, `theta_p_m`, `omega_b_m`, `omega_p_m` to the `Supervisor`
+inputs `theta_b` … `omega_p` (the systems `ideal_sensors` and `motor_sensors`).
+
 No output depends directly on an input, so any coupling order works; each output is the FMU's
 value after its last doStep. The Supervisor designs its LQR gains at exitInitializationMode from
 its own plant-model parameters (`m_b` … `gear_ratio`, the plant's names: give it the plant's
