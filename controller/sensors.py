@@ -118,6 +118,7 @@ class Sensors:
         self.params = params if params is not None else SensorParams()
         T, tf = self.params.sample_period, self.params.filter_time
         self._a = math.exp(-T / tf) if tf > 0.0 else 0.0  # the low-pass over one held sample
+        self._passes_through = self.params.passes_through
         self.reset()
 
     def reset(self) -> None:
@@ -169,7 +170,7 @@ class Sensors:
             The outputs after this sample (the delayed measurement).
         """
         p = self.params
-        if p.passes_through:
+        if self._passes_through:
             self.outputs = (x[0], x[1], x[2], x[3])
             return self.outputs
         theta_p = x[1] if p.pot_noise == 0.0 else x[1] + p.pot_noise * gaussian(p.seed, n, POT)

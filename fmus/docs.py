@@ -207,10 +207,12 @@ STANDALONE = {
 
 
 def _plant_alone(start, h, n):
-    from plant import BicyclePlant, PlantParams
+    from plant import BicyclePlant
+    from plant.fmu_values import from_fmu_values
 
-    plant = BicyclePlant(PlantParams(), "thesis", start["max_substep"])
-    plant.reset(start["theta_b0"], start["theta_p0"], start["omega_b0"], start["omega_p0"])
+    values = from_fmu_values(start)
+    plant = BicyclePlant(values.params, values.limit_model, values.max_substep)
+    plant.reset(*values.x0)
     for k in range(n + 1):
         yield {"theta_b": plant.x[0], "theta_p": plant.x[1], "omega_b": plant.x[2],
                "at_limit_b": plant.at_limit_b, "at_limit_p": plant.at_limit_p}
@@ -219,9 +221,10 @@ def _plant_alone(start, h, n):
 
 
 def _drive_alone(start, h, n):
-    from motor import DCMotorDrive, MotorParams
+    from motor import DCMotorDrive
+    from motor.fmu_values import from_fmu_values
 
-    drive = DCMotorDrive(MotorParams())
+    drive = DCMotorDrive(from_fmu_values(start))
     for k in range(n + 1):
         yield {"tau": drive.tau, "i_a": drive.i_a, "v_a": drive.v_a}
         if k < n:
@@ -229,11 +232,12 @@ def _drive_alone(start, h, n):
 
 
 def _supervisor_alone(start, h, n):
-    from controller import ControllerParams, Supervisor
-    from plant import PlantParams
+    from controller import Supervisor
+    from controller.fmu_values import from_fmu_values
+    from controller.sampling import STATE_NAMES
 
-    sup = Supervisor(ControllerParams(), PlantParams())
-    x = tuple(start[name] for name in ("theta_b", "theta_p", "omega_b", "omega_p"))
+    sup = Supervisor(*from_fmu_values(start))
+    x = tuple(start[name] for name in STATE_NAMES)
     for k in range(n + 1):
         yield {"tau_ref": sup.tau_ref, "mode": sup.mode}
         if k < n:
@@ -241,13 +245,12 @@ def _supervisor_alone(start, h, n):
 
 
 def _sensors_alone(start, h, n):
-    from controller import RATE_ESTIMATORS, SensorParams, Sensors
+    from controller import Sensors
+    from controller.fmu_values import sensor_params_from_fmu_values
+    from controller.sampling import STATE_NAMES
 
-    codes = {code: name for name, code in RATE_ESTIMATORS.items()}
-    params = SensorParams(**{f[0]: start[f[0]] for f in SensorParams.field_info() if f[0] != "rate_estimator"},
-                          rate_estimator=codes[start["rate_estimator"]])
-    sensors = Sensors(params)
-    x = tuple(start[name] for name in ("theta_b", "theta_p", "omega_b", "omega_p"))
+    sensors = Sensors(sensor_params_from_fmu_values(start))
+    x = tuple(start[name] for name in STATE_NAMES)
     names = ("theta_b_m", "theta_p_m", "omega_b_m", "omega_p_m")
     for k in range(n + 1):
         yield dict(zip(names, sensors.outputs, strict=True))
@@ -261,8 +264,9 @@ _ALONE = {"BicycleAcrobot": _plant_alone, "DCMotorDrive": _drive_alone, "Supervi
 
 def standalone_run(name: str) -> list[tuple[float, dict]]:
     """(t, outputs) at the times of STANDALONE for FMU ``name`` run alone from its start values over
-    its DefaultExperiment, computed with the Python models the FMU wraps (the tests check that the
-    FMUs give the same numbers under fmpy.simulate_fmu)."""
+    its DefaultExperiment, computed with the Python models the FMU wraps, built from the start values
+    by the FMU's own mapping (``*.fmu_values``; the tests check that the FMUs give the same numbers
+    under fmpy.simulate_fmu)."""
     from .variables import all_specs
 
     spec = all_specs()[name]

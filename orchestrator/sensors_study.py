@@ -40,17 +40,37 @@ ERRORS = (
 )
 
 
+def with_sensors(name: str, sensors: dict, stop_time: float | None = None) -> Scenario:
+    """Scenario ``name`` on its system with the sensors between plant and controller.
+
+    Parameters
+    ----------
+    name : str
+        A shipped scenario.
+    sensors : dict
+        The Sensors FMU's parameters (``IDEAL``, changed); they sample at the controller's rate.
+    stop_time : float, optional
+        Its stop time [s]; the scenario's by default.
+
+    Returns
+    -------
+    Scenario
+    """
+    data = tomllib.loads((SCENARIO_DIR / f"{name}.toml").read_text())
+    data["system"] = data.get("system", "ideal") + "_sensors"
+    data["rates"]["sensors"] = data["rates"]["controller"]
+    data["sensors"] = dict(sensors, sample_period=data["rates"]["controller"])
+    if stop_time is not None:
+        data["stop_time"] = stop_time
+    return from_dict(name, data)
+
+
 def study_scenario(stop_time: float = 5.0, push: bool = False) -> Scenario:
     """`fig4_04_1khz`'s LQR at 1 kHz from the default start, on the ideal-actuator system with ideal
     sensors; with ``push``, 5.1 N m for 100 ms at 2 s."""
-    data = tomllib.loads((SCENARIO_DIR / "fig4_04_1khz.toml").read_text())
-    data["system"] = "ideal_sensors"
-    data["stop_time"] = stop_time
-    data["disturbance"] = {"magnitude": 5.1 if push else 0.0, "start": 2.0, "duration": 0.1 if push else 0.0}
-    data["plant"].update(theta_b0_deg=0.5, theta_p0_deg=1.0)
-    data["rates"]["sensors"] = data["rates"]["controller"]
-    data["sensors"] = dict(IDEAL, sample_period=data["rates"]["controller"])
-    return from_dict("sensors_study", data)
+    push_settings = ["disturbance.magnitude=5.1", "disturbance.start=2.0", "disturbance.duration=0.1"]
+    return with_sensors("fig4_04_1khz", IDEAL, stop_time).with_set(
+        ["plant.theta_b0_deg=0.5", "plant.theta_p0_deg=1.0", *(push_settings if push else [])])
 
 
 def stays_up(table: np.ndarray) -> np.ndarray:

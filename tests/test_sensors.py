@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from controller.sensors import DRIFT, GYRO, IMU, POT, SensorParams, Sensors, gaussian
+from orchestrator.sensors_study import IDEAL, with_sensors
 
 T = 1e-3
 
@@ -138,7 +139,6 @@ def test_a_step_over_too_many_samples_is_refused():
         Sensors(SensorParams(sample_period=1e-6)).do_step(0.0, 0.100001, (0.0, 0.0, 0.0, 0.0))
 
 
-IDEAL = {"pot_resolution": 0.0, "pot_noise": 0.0, "imu_noise": 0.0, "imu_drift": 0.0, "rate_estimator": 0}
 
 
 def test_the_fmu_with_ideal_sensors_passes_the_state_through_bit_for_bit(load):
@@ -163,21 +163,6 @@ def test_the_fmu_measures_as_the_python_model_with_the_same_seed(load):
         assert f.get(*(n + "_m" for n in names)) == ref.do_step(k * T, T, x)
 
 
-def _with_sensors(name, sensors, stop_time):
-    """Scenario ``name`` on its system with the sensors between plant and controller."""
-    import tomllib
-
-    from orchestrator.scenario import SCENARIO_DIR, from_dict
-
-    data = tomllib.loads((SCENARIO_DIR / f"{name}.toml").read_text())
-    data["system"] = data.get("system", "ideal") + "_sensors"
-    data["rates"]["sensors"] = data["rates"]["controller"]
-    data["sensors"] = dict(sensors, sample_period=data["rates"]["controller"])
-    scenario = from_dict(name, data)
-    scenario.stop_time = stop_time
-    return scenario
-
-
 @pytest.mark.parametrize("name", ["default", "fig4_30_1khz"])
 def test_ideal_sensors_in_the_loop_change_no_number(name, fmu_dir):
     """The four-FMU (three-FMU) system with ideal sensors gives the run without them, to the last bit,
@@ -188,10 +173,10 @@ def test_ideal_sensors_in_the_loop_change_no_number(name, fmu_dir):
     stop = 0.5 if name == "default" else 1.5
     base = load_scenario(name)
     base.stop_time = stop
-    with_sensors = _with_sensors(name, IDEAL, stop)
-    assert "sensors" in with_sensors.instances
+    sensed = with_sensors(name, IDEAL, stop)
+    assert "sensors" in sensed.instances
     for kind in ({"direct": True}, {"fmu_dir": fmu_dir}):
-        a, b = simulate(base, **kind), simulate(with_sensors, **kind)
+        a, b = simulate(base, **kind), simulate(sensed, **kind)
         for column in a.dtype.names:
             np.testing.assert_array_equal(a[column], b[column], err_msg=f"{kind} {column}")
 
@@ -201,11 +186,11 @@ def test_a_noisy_sensor_changes_the_run_alike_on_both_paths(fmu_dir):
     the ideal one."""
     from orchestrator.run import simulate
 
-    scenario = _with_sensors("fig4_30_1khz", dict(IDEAL, imu_noise=math.radians(0.05), seed=3), 0.5)
+    scenario = with_sensors("fig4_30_1khz", dict(IDEAL, imu_noise=math.radians(0.05), seed=3), 0.5)
     direct, fmus = simulate(scenario, direct=True), simulate(scenario, fmu_dir=fmu_dir)
     for column in direct.dtype.names:
         np.testing.assert_allclose(fmus[column], direct[column], rtol=0, atol=1e-9, err_msg=column)
-    ideal = simulate(_with_sensors("fig4_30_1khz", IDEAL, 0.5), direct=True)
+    ideal = simulate(with_sensors("fig4_30_1khz", IDEAL, 0.5), direct=True)
     assert np.abs(direct["tau"] - ideal["tau"]).max() > 0.1
 
 
@@ -213,7 +198,7 @@ def test_the_batch_engine_refuses_the_sensors_and_sweeps_take_the_scalar_engine(
     from orchestrator.batch import simulate_batch
     from orchestrator.sweeps import batch_compiles
 
-    scenario = _with_sensors("fig4_30_1khz", IDEAL, 0.1)
+    scenario = with_sensors("fig4_30_1khz", IDEAL, 0.1)
     assert not batch_compiles(scenario)
     with pytest.raises(ValueError, match="does not model the sensors"):
         simulate_batch([scenario.to_setup()])
