@@ -1,10 +1,11 @@
-"""The supervisor and its control laws as numba-compiled functions, for the batch engine.
+"""The supervisor, its control laws and the sensors as numba-compiled functions, for the batch engine.
 
-The same laws and sampling as ``Supervisor`` and controller.laws, operation for operation
+The same laws and sampling as ``Supervisor``, controller.laws and ``Sensors``, operation for operation
 (``x ** 2`` included: the C library's pow, as Python's float power calls it, with the exponent
 read from the vector so that the compiler cannot turn it into x·x), so that
 the batch engine's torques are the scalar path's to the last bit. A controller is a float
-vector (``constants``): its model of the plant (plant.batch's layout), then its parameters.
+vector (``constants``): its model of the plant (plant.batch's layout), then its parameters; the
+sensors are a vector too (``sensor_constants``), their state a tuple and a ring of delayed samples.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from plant import batch as pb
 from plant.tolerances import RATIO_TOL
 
 from .params import PFL_INERTIAS, STRATEGIES, U0_MODES
+from .sensors import DRIFT, GYRO, IMU, POT, RATE_ESTIMATORS, Sensors
 from .supervisor import MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, Supervisor
 
 jit, inline = pb.jit, pb.inline
@@ -191,3 +193,94 @@ def do_step(C, t, h, x, tau_ref, mode, engaged, n_next):
         if math.isnan(tau_ref):
             break
     return tau_ref, mode, engaged, max(n_next, n_end), max(0, n_end - n_first)
+
+
+# ----- Sensors, controller.sensors ------------------------------------------------------------
+#: the sensor constants vector
+(S_PERIOD, S_POT_RES, S_POT_NOISE, S_IMU_NOISE, S_IMU_BIAS, S_IMU_DRIFT, S_GYRO_NOISE, S_ESTIMATOR, S_A, S_DELAY,
+ S_SEED, S_PASSES) = range(12)
+N_SENSOR_CONSTANTS = 12
+RATES_TRUE, RATES_GYRO = RATE_ESTIMATORS["true"], RATE_ESTIMATORS["gyro"]
+_GOLDEN, _MIX1, _MIX2 = np.uint64(0x9E3779B97F4A7C15), np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
+_U2, _U11, _U27, _U30, _U31 = np.uint64(2), np.uint64(11), np.uint64(27), np.uint64(30), np.uint64(31)
+_ONE = np.uint64(1)
+
+
+def sensor_constants(sensors: Sensors) -> np.ndarray:
+    """The constants vector of a Sensors block: its parameters, the low-pass's a = e^(−T/T_f), pass-through."""
+    p = sensors.params
+    return np.array([p.sample_period, p.pot_resolution, p.pot_noise, p.imu_noise, p.imu_bias, p.imu_drift,
+                     p.gyro_noise, RATE_ESTIMATORS[p.rate_estimator], sensors._a, p.delay, p.seed,
+                     p.passes_through])
+
+
+@inline
+def _splitmix64(z):
+    """sensors._splitmix64 in uint64 arithmetic (wrapping as its masks do)."""
+    z = z + _GOLDEN
+    z = (z ^ (z >> _U30)) * _MIX1
+    z = (z ^ (z >> _U27)) * _MIX2
+    return z ^ (z >> _U31)
+
+
+@inline
+def gaussian(seed, n, channel):
+    """sensors.gaussian: the N(0, 1) draw of ``channel`` at sample ``n`` for ``seed``."""
+    key = _splitmix64(_splitmix64(np.uint64(seed)) ^ ((np.uint64(n) << _U2) | np.uint64(channel)))
+    u1 = float((key >> _U11) + _ONE) / 2.0**53
+    u2 = float(_splitmix64(key) >> _U11) / 2.0**53
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+@jit
+def sensor_sample(S, n, x, state, ring):
+    """Sensors.sample at sample n of the state x. ``state`` is (outputs, bias, last angles, filtered rates,
+    samples taken) and ``ring`` (delay + 1 rows) holds the measurements of the delay; returns the new state."""
+    outputs, bias, last, filtered, taken = state
+    if S[S_PASSES]:
+        return (x[0], x[1], x[2], x[3]), bias, last, filtered, taken + 1
+    seed = int(S[S_SEED])
+    theta_p = x[1] if S[S_POT_NOISE] == 0.0 else x[1] + S[S_POT_NOISE] * gaussian(seed, n, POT)
+    if S[S_POT_RES] > 0.0:
+        theta_p = S[S_POT_RES] * np.rint(theta_p / S[S_POT_RES])
+    if n > 0 and S[S_IMU_DRIFT] > 0.0:
+        bias += S[S_IMU_DRIFT] * math.sqrt(S[S_PERIOD]) * gaussian(seed, n, DRIFT)
+    theta_b = x[0] + bias
+    if S[S_IMU_NOISE] > 0.0:
+        theta_b += S[S_IMU_NOISE] * gaussian(seed, n, IMU)
+    if S[S_ESTIMATOR] == RATES_TRUE:
+        rate_b, rate_p = x[2], x[3]
+    else:
+        prev_b, prev_p = last if n > 0 and math.isfinite(last[0]) else (theta_b, theta_p)
+        raw_b, raw_p = (theta_b - prev_b) / S[S_PERIOD], (theta_p - prev_p) / S[S_PERIOD]
+        a = S[S_A]
+        filtered = (a * filtered[0] + (1.0 - a) * raw_b, a * filtered[1] + (1.0 - a) * raw_p)
+        rate_b, rate_p = filtered
+        if S[S_ESTIMATOR] == RATES_GYRO:
+            rate_b = x[2] + (S[S_GYRO_NOISE] * gaussian(seed, n, GYRO) if S[S_GYRO_NOISE] > 0.0 else 0.0)
+    last = (theta_b, theta_p)
+    delay = int(S[S_DELAY])
+    if delay == 0:
+        return (theta_b, theta_p, rate_b, rate_p), bias, last, filtered, taken + 1
+    slot = taken % (delay + 1)
+    ring[slot, 0], ring[slot, 1], ring[slot, 2], ring[slot, 3] = theta_b, theta_p, rate_b, rate_p
+    out = 0 if taken < delay else (taken + 1) % (delay + 1)   # the sample of ``delay`` samples before
+    return (ring[out, 0], ring[out, 1], ring[out, 2], ring[out, 3]), bias, last, filtered, taken + 1
+
+
+@jit
+def sensor_do_step(S, t, h, x, state, ring, n_next):
+    """Sensors.do_step: sample at every n·T in [t, t + h) with x held. Returns (state, n_next)."""
+    T = S[S_PERIOD]
+    n_first = max(n_next, math.ceil(t / T - RATIO_TOL))
+    n_end = math.ceil((t + h) / T - RATIO_TOL)
+    for n in range(n_first, n_end):
+        state = sensor_sample(S, n, x, state, ring)
+    return state, max(n_next, n_end)
+
+
+@jit
+def sensor_initial_state(S):
+    """Sensors.reset's state as ``sensor_sample`` takes it, and its empty ring."""
+    return ((0.0, 0.0, 0.0, 0.0), S[S_IMU_BIAS], (math.nan, math.nan), (0.0, 0.0), 0), \
+        np.zeros((int(S[S_DELAY]) + 1, 4))

@@ -1,6 +1,6 @@
 """The batch engine: many direct simulations in one compiled loop, evaluated as they run.
 
-Each trajectory is ``orchestrator.direct``'s loop (controller → drive → plant on the base step,
+Each trajectory is ``orchestrator.direct``'s loop (sensors → controller → drive → plant on the base step,
 each block at its own step, the disturbance pulse on the bicycle joint) over the numba-compiled
 blocks of plant.batch, controller.batch and motor.batch, which repeat the scalar classes'
 arithmetic operation for operation: a trajectory comes out as ``simulate_direct``'s, to the
@@ -26,6 +26,7 @@ import numba
 import numpy as np
 
 import controller.params
+import controller.sensors
 import controller.supervisor
 import motor.drive
 import plant.limits
@@ -42,13 +43,14 @@ from .sweeps import BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW
 
 #: the modules whose functions and constants the compiled engine holds
 COMPILED_MODULES = (pb, cb, mb, plant.limits, plant.simulator, plant.tolerances, controller.params,
-                    controller.supervisor, motor.drive, sys.modules[__name__])
+                    controller.sensors, controller.supervisor, motor.drive, sys.modules[__name__])
 #: sweeps' criterion of a balanced run (an argument of the engine, not compiled in)
 CRITERION = np.array([BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW])
 
 RESULT_FIELDS = ("balanced", "time_to_balance", "peak_tau", "peak_i_a", "final_theta_b_deg", "final_theta_p_deg")
-#: per trajectory, integers: limit model, steps, block ratios, RK4 sub-steps, drive on/off, start on a limit
-(LM, N_STEPS, N_PLANT, N_MOTOR, N_CTRL, N_OUT, N_SUB, HAS_DRIVE, AT_B, AT_P) = range(10)
+#: per trajectory, integers: limit model, steps, block ratios, RK4 sub-steps, drive on/off, start on a limit,
+#: sensors on/off and their ratio
+(LM, N_STEPS, N_PLANT, N_MOTOR, N_CTRL, N_OUT, N_SUB, HAS_DRIVE, AT_B, AT_P, HAS_SENSORS, N_SENS) = range(12)
 #: per trajectory, reals: base step, RK4 sub-step, controller step, pulse, start state
 (H, DT_SUB, H_CTRL, D_MAG, D_START, D_DUR, X0) = range(7)
 RAD_TO_DEG = 180.0 / math.pi
@@ -60,25 +62,24 @@ class Batch:
     def __init__(self, setups: list[Setup]):
         n = len(setups)
         self.n = n
-        self.ints = np.zeros((n, 10), dtype=np.int64)
+        self.ints = np.zeros((n, 12), dtype=np.int64)
         self.reals = np.zeros((n, X0 + 4))
         self.plant = np.zeros((n, pb.N_CONSTANTS))
         self.controller = np.zeros((n, cb.N_CONSTANTS))
         self.drive = np.zeros((n, mb.N_CONSTANTS))
         self.drive_state = np.zeros((n, 7))
+        self.sensors = np.zeros((n, cb.N_SENSOR_CONSTANTS))
         for i, setup in enumerate(setups):
             self._pack(i, setup)
         self.rows = int(np.max(self.ints[:, N_STEPS] // self.ints[:, N_OUT] + 1)) if n else 0
 
     def _pack(self, i: int, setup: Setup) -> None:
-        if setup.sensors is not None:
-            raise ValueError("the batch engine does not model the sensors yet; run this setup on the scalar "
-                             "engine (simulate_direct, or engine='scalar' in a sweep)")
         b = build(setup)
         h_plant, h_ctrl = b.n_plant * b.h, b.n_ctrl * b.h
         n_sub, dt = b.plant.substeps(h_plant)
         self.ints[i] = (LIMIT_MODELS[b.plant.limit_model], b.n_steps, b.n_plant, b.n_motor, b.n_ctrl, b.n_out,
-                        n_sub, b.drive is not None, b.plant.at_limit_b, b.plant.at_limit_p)
+                        n_sub, b.drive is not None, b.plant.at_limit_b, b.plant.at_limit_p, b.sensors is not None,
+                        b.n_sens)
         d = setup.disturbance
         self.reals[i] = (b.h, dt, h_ctrl, d.magnitude, d.start, d.duration, *b.plant.x)
         self.plant[i] = pb.plant_constants(b.plant)
@@ -86,6 +87,8 @@ class Batch:
         if b.drive is not None:
             self.drive[i] = mb.constants(b.drive, b.n_motor * b.h)
             self.drive_state[i] = mb.initial_state(b.drive)
+        if b.sensors is not None:
+            self.sensors[i] = cb.sensor_constants(b.sensors)
 
 
 @pb.inline
@@ -117,11 +120,11 @@ def _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a):
 
 
 @pb.jit
-def _run_one(I, X, P, C, D, ds, criterion, result, trace, keep):
+def _run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
     """One trajectory (direct.run_blocks); writes its evaluation into ``result``; returns (status, rows)."""
     lm, n_steps, n_plant, n_motor, n_ctrl, n_out, n_sub = I[LM], I[N_STEPS], I[N_PLANT], I[N_MOTOR], I[N_CTRL], \
         I[N_OUT], I[N_SUB]
-    has_drive = I[HAS_DRIVE] != 0
+    has_drive, has_sensors, n_sens = I[HAS_DRIVE] != 0, I[HAS_SENSORS] != 0, I[N_SENS]
     at_b, at_p = I[AT_B], I[AT_P]
     h, dt, h_ctrl = X[H], X[DT_SUB], X[H_CTRL]
     x = (X[X0], X[X0 + 1], X[X0 + 2], X[X0 + 3])
@@ -135,13 +138,21 @@ def _run_one(I, X, P, C, D, ds, criterion, result, trace, keep):
     final_b = final_p = math.nan
     angle_tol, rate_tol, window = criterion[0], criterion[1], criterion[2]
     x_sampled, steady_control = x, False
+    sensed, ring = cb.sensor_initial_state(S)
+    n_sens_next = 0
+    seen = x
     pulse_end = X[D_START] + X[D_DUR] - TIME_TOL if X[D_DUR] > 0.0 and X[D_MAG] != 0.0 else -math.inf
     for k in range(n_steps + 1):
         t = k * h
         if k < n_steps:
+            if not has_sensors:
+                seen = x
+            elif k % n_sens == 0:
+                sensed, n_sens_next = cb.sensor_do_step(S, t, n_sens * h, x, sensed, ring, n_sens_next)
+                seen = sensed[0]
             if k % n_ctrl == 0:
                 engaged_before = engaged
-                tau_ref, mode, engaged, n_next, samples = cb.do_step(C, t, h_ctrl, x, tau_ref, mode, engaged,
+                tau_ref, mode, engaged, n_next, samples = cb.do_step(C, t, h_ctrl, seen, tau_ref, mode, engaged,
                                                                      n_next)
                 if math.isnan(tau_ref):
                     status = pb.NONFINITE
@@ -169,8 +180,8 @@ def _run_one(I, X, P, C, D, ds, criterion, result, trace, keep):
             status, x, at_b, at_p = pb.step(P, lm, x, at_b, at_p, n_sub, dt, tau, tau_d)
             if status != pb.OK:
                 break
-            if (not has_drive and steady_control and t >= pulse_end and x == x_before and x == x_sampled
-                    and (at_b, at_p) == at_before):
+            if (not has_drive and not has_sensors and steady_control and t >= pulse_end and x == x_before
+                    and x == x_sampled and (at_b, at_p) == at_before):
                 # a fixed point: the links rest (on their limits) under a torque that the same state gives
                 # again, so every later step repeats this one exactly; the remaining rows equal this row
                 rows_end = n_steps // n_out + 1
@@ -202,10 +213,11 @@ def _run_one(I, X, P, C, D, ds, criterion, result, trace, keep):
 
 
 @numba.njit(cache=True, error_model="numpy", nogil=True)
-def _run_all(ints, reals, plant, controller, drive, drive_state, criterion, results, status, rows, traces, keep):
+def _run_all(ints, reals, plant, controller, drive, drive_state, sensors, criterion, results, status, rows, traces,
+             keep):
     for i in range(ints.shape[0]):
         status[i], rows[i] = _run_one(ints[i], reals[i], plant[i], controller[i], drive[i], drive_state[i],
-                                      criterion, results[i], traces[i if keep else 0], keep)
+                                      sensors[i], criterion, results[i], traces[i if keep else 0], keep)
 
 
 def _drop_stale_cache() -> None:
@@ -245,8 +257,8 @@ def simulate_batch(setups: list[Setup], traces: bool = False):
     status = np.zeros(n, dtype=np.int64)
     rows = np.zeros(n, dtype=np.int64)
     kept = np.zeros((n if traces else 1, batch.rows if traces else 1, len(RECORD_DTYPE.names)))
-    _run_all(batch.ints, batch.reals, batch.plant, batch.controller, batch.drive, batch.drive_state, CRITERION,
-             results, status, rows, kept, traces)
+    _run_all(batch.ints, batch.reals, batch.plant, batch.controller, batch.drive, batch.drive_state, batch.sensors,
+             CRITERION, results, status, rows, kept, traces)
     table = np.zeros(n, dtype=[(f, "i4" if f == "balanced" else "f8") for f in RESULT_FIELDS] + [("status", "i4")])
     for j, f in enumerate(RESULT_FIELDS):
         table[f] = results[:, j]

@@ -160,12 +160,12 @@ def run_batch(scenario: Scenario, points: Sequence[Sequence[str]]) -> list[dict[
 
 
 def batch_compiles(scenario: Scenario) -> bool:
-    """Whether the batch engine has the scenario's control strategy (``controller.batch.STRATEGIES_COMPILED``)
-    and system (no sensors yet); sweeps of the others run on the scalar engine."""
+    """Whether the batch engine has the scenario's control strategy (``controller.batch.STRATEGIES_COMPILED``);
+    sweeps of the others run on the scalar engine."""
     from controller.batch import STRATEGIES_COMPILED
 
     setup = scenario.to_setup()
-    return setup.controller.strategy in STRATEGIES_COMPILED and setup.sensors is None
+    return setup.controller.strategy in STRATEGIES_COMPILED
 
 
 def _run_chunk(scenario: Scenario, chunk: list[tuple[str, ...]], engine: str) -> list[dict[str, float]]:

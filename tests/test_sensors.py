@@ -181,27 +181,52 @@ def test_ideal_sensors_in_the_loop_change_no_number(name, fmu_dir):
             np.testing.assert_array_equal(a[column], b[column], err_msg=f"{kind} {column}")
 
 
-def test_a_noisy_sensor_changes_the_run_alike_on_both_paths(fmu_dir):
-    """IMU noise (seeded): the direct simulation and the FMUs give the same run, and it differs from
-    the ideal one."""
+def test_a_noisy_sensor_changes_the_run_alike_on_every_path(fmu_dir):
+    """IMU noise (seeded): the FMUs give the direct simulation's run to 1e-9, the batch engine gives it to
+    the bit, and it differs from the ideal one."""
+    from orchestrator.batch import simulate_batch
     from orchestrator.run import simulate
 
     scenario = with_sensors("fig4_30_1khz", dict(IDEAL, imu_noise=math.radians(0.05), seed=3), 0.5)
     direct, fmus = simulate(scenario, direct=True), simulate(scenario, fmu_dir=fmu_dir)
+    batch = simulate_batch([scenario.to_setup()], traces=True)[1][0]
     for column in direct.dtype.names:
         np.testing.assert_allclose(fmus[column], direct[column], rtol=0, atol=1e-9, err_msg=column)
+        np.testing.assert_array_equal(batch[column], direct[column], err_msg=column)
     ideal = simulate(with_sensors("fig4_30_1khz", IDEAL, 0.5), direct=True)
     assert np.abs(direct["tau"] - ideal["tau"]).max() > 0.1
 
 
-def test_the_batch_engine_refuses_the_sensors_and_sweeps_take_the_scalar_engine():
-    from orchestrator.batch import simulate_batch
-    from orchestrator.sweeps import batch_compiles
+#: Sensor sets that use every part of the model, for the batch engine.
+EVERY_ERROR = {
+    "ideal": {},
+    "difference": dict(pot_resolution=math.radians(340 / 4096), pot_noise=math.radians(0.02),
+                       imu_noise=math.radians(0.02), imu_bias=math.radians(0.01), imu_drift=math.radians(0.002),
+                       rate_estimator=1, filter_time=0.01, delay=3, seed=5),
+    "gyro": dict(pot_noise=math.radians(0.02), imu_noise=math.radians(0.02), gyro_noise=0.003, rate_estimator=2,
+                 filter_time=0.002, delay=1, seed=7),
+}
 
-    scenario = with_sensors("fig4_30_1khz", IDEAL, 0.1)
-    assert not batch_compiles(scenario)
-    with pytest.raises(ValueError, match="does not model the sensors"):
-        simulate_batch([scenario.to_setup()])
+
+@pytest.mark.parametrize("name, stop", [("default", 1.0), ("fig4_04_1khz", 2.0)])
+@pytest.mark.parametrize("errors", list(EVERY_ERROR))
+def test_the_batch_engine_measures_as_the_scalar_path_to_the_bit(name, stop, errors):
+    """With the drive (default) and without it, every sensor error at once: the batch engine's trace and
+    evaluation are the direct simulation's, to the last bit; sweeps take the batch engine."""
+    from orchestrator.batch import RESULT_FIELDS, simulate_batch
+    from orchestrator.direct import simulate_direct
+    from orchestrator.sweeps import batch_compiles, evaluate
+
+    scenario = with_sensors(name, dict(IDEAL, **EVERY_ERROR[errors]), stop)
+    assert batch_compiles(scenario)
+    setup = scenario.to_setup()
+    direct = simulate_direct(setup)
+    table, traces = simulate_batch([setup, setup], traces=True)
+    for column in direct.dtype.names:
+        np.testing.assert_array_equal(traces[1][column], direct[column], err_msg=column)
+    numbers = evaluate(direct)
+    for field in RESULT_FIELDS:
+        assert table[field][0] == numbers[field] or math.isnan(numbers[field]) and math.isnan(table[field][0]), field
 
 
 def test_a_constant_imu_bias_leaves_the_lqr_loop_leaning_as_the_linear_model_says():
