@@ -47,7 +47,9 @@ COMPILED_MODULES = (pb, cb, mb, plant.limits, plant.simulator, plant.tolerances,
 #: sweeps' criterion of a balanced run (an argument of the engine, not compiled in)
 CRITERION = np.array([BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW])
 
-RESULT_FIELDS = ("balanced", "time_to_balance", "peak_tau", "peak_i_a", "final_theta_b_deg", "final_theta_p_deg")
+RESULT_FIELDS = ("balanced", "time_to_balance", "peak_tau", "peak_i_a", "final_theta_b_deg", "final_theta_p_deg",
+                 "late_theta_b_deg", "late_theta_p_deg")
+N_RESULTS = len(RESULT_FIELDS)
 #: per trajectory, integers: limit model, steps, block ratios, RK4 sub-steps, drive on/off, start on a limit,
 #: sensors on/off and their ratio
 (LM, N_STEPS, N_PLANT, N_MOTOR, N_CTRL, N_OUT, N_SUB, HAS_DRIVE, AT_B, AT_P, HAS_SENSORS, N_SENS) = range(12)
@@ -137,6 +139,8 @@ def _run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
     t_last = 0.0
     final_b = final_p = math.nan
     angle_tol, rate_tol, window = criterion[0], criterion[1], criterion[2]
+    late_from = ((n_steps // n_out) * n_out) * h - window - TIME_TOL   # the rows of the last window
+    late_b = late_p = 0.0
     x_sampled, steady_control = x, False
     sensed, ring = cb.sensor_initial_state(S)
     n_sens_next = 0
@@ -172,6 +176,8 @@ def _run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
             final_b, final_p, inside = _evaluate_row(x, angle_tol, rate_tol)
             if not inside:
                 last_out = r
+            if t >= late_from:
+                late_b, late_p = _peak(late_b, final_b), _peak(late_p, final_p)
             peak_tau, peak_i = _peak(peak_tau, tau), _peak(peak_i, i_a)
             t_last = t
             r += 1
@@ -189,6 +195,7 @@ def _run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
                     final_b, final_p, inside = _evaluate_row(x, angle_tol, rate_tol)
                     if not inside:
                         last_out = rows_end - 1
+                    late_b, late_p = _peak(late_b, final_b), _peak(late_p, final_p)   # the last row is late
                     peak_tau = _peak(peak_tau, tau)
                     if keep:
                         for j in range(r, rows_end):
@@ -198,7 +205,7 @@ def _run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
                 break
     if status != pb.OK:
         result[0] = 0
-        for j in range(1, 6):
+        for j in range(1, N_RESULTS):
             result[j] = math.nan
         return status, r
     if last_out == r - 1:
@@ -209,6 +216,7 @@ def _run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
         ttb = ((last_out + 1) * n_out) * h
     result[0] = 1.0 if not math.isnan(ttb) and ttb <= t_last - window + TIME_TOL else 0.0
     result[1], result[2], result[3], result[4], result[5] = ttb, peak_tau, peak_i, final_b, final_p
+    result[6], result[7] = late_b, late_p
     return status, r
 
 

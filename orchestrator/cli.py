@@ -185,7 +185,8 @@ def _cmd_roa(args) -> int:
     table = sweeps.roa_map(scenario, *axes, scheduler=args.scheduler, workers=args.workers, engine=args.engine)
     out = Path(args.out)
     motor = "motor" in scenario.instances
-    sweeps.write_table(out / "roa.csv", table, drop=lambda n: n.startswith("final_") or (n == "peak_i_a" and not motor))
+    sweeps.write_table(out / "roa.csv", table,
+                       drop=lambda n: n.startswith(("final_", "late_")) or (n == "peak_i_a" and not motor))
     sweeps.plot_roa(table, out / "roa.png", scenario.name)
     print(sweeps.summary_line(table))
     print(f"map: {out / 'roa.csv'}, {out / 'roa.png'}")

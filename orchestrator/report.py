@@ -282,8 +282,8 @@ def _claims_table(section: str) -> str:
 
 
 # ----- scenarios ---------------------------------------------------------------------------------
-#: Scenarios of designs beyond the thesis, reported in docs/swingup.md rather than here.
-BEYOND_THESIS = ("swingup", "swingup_motor")
+#: Scenarios of designs beyond the thesis, reported in docs/swingup.md and docs/sensors.md rather than here.
+BEYOND_THESIS = ("swingup", "swingup_motor", "default_sensors")
 
 
 def _thesis_scenario_names() -> list[str]:

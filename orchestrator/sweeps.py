@@ -39,7 +39,7 @@ BALANCE_TEXT = (f"both angles within {BALANCE_ANGLE_DEG} deg of upright and both
 POINTS_PER_TASK = {"batch": 100, "scalar": 4}
 ENGINES = tuple(POINTS_PER_TASK)
 RESULT_FIELDS = ("balanced", "time_to_balance", "peak_tau", "peak_i_a", "final_theta_b_deg", "final_theta_p_deg",
-                 "error")
+                 "late_theta_b_deg", "late_theta_p_deg", "error")
 ROA_AXES = (("theta_b_deg", "plant.theta_b0_deg"), ("theta_p_deg", "plant.theta_p0_deg"),
             ("omega_b", "plant.omega_b0"), ("omega_p", "plant.omega_p0"))
 
@@ -96,14 +96,17 @@ def evaluate(rows: np.ndarray) -> dict[str, float]:
     dict
         balanced (1 when both angles stay within 0.05° and both rates within 0.01 rad/s over the last
         0.5 s), time_to_balance [s] (NaN if it does not), peak_tau [N m], peak_i_a [A], the final
-        angles [deg], error (0).
+        angles [deg], the largest |θb| and |θp| over the last 0.5 s (late_*, deg, wrapped), error (0).
     """
     t = time_to_balance(rows)
+    late = rows["time"] >= rows["time"][-1] - BALANCE_WINDOW - TIME_TOL
     return {"balanced": int(not math.isnan(t) and t <= rows["time"][-1] - BALANCE_WINDOW + TIME_TOL),
             "time_to_balance": t, "peak_tau": float(np.abs(rows["tau"]).max()),
             "peak_i_a": float(np.abs(rows["i_a"]).max()),
             "final_theta_b_deg": float(wrap_deg(rows["theta_b_deg"][-1])),
-            "final_theta_p_deg": float(wrap_deg(rows["theta_p_deg"][-1])), "error": 0}
+            "final_theta_p_deg": float(wrap_deg(rows["theta_p_deg"][-1])),
+            "late_theta_b_deg": float(np.abs(wrap_deg(rows["theta_b_deg"][late])).max()),
+            "late_theta_p_deg": float(np.abs(wrap_deg(rows["theta_p_deg"][late])).max()), "error": 0}
 
 
 def failed() -> dict[str, float]:
@@ -237,7 +240,7 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
     Returns
     -------
     list of dict
-        Per point: balanced, time_to_balance, peak_tau, peak_i_a, final angles, error.
+        Per point: balanced, time_to_balance, peak_tau, peak_i_a, final angles, late angles, error.
     """
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")

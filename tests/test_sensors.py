@@ -2,6 +2,7 @@
 the delay, the seed, the state."""
 
 import math
+import tomllib
 
 import numpy as np
 import pytest
@@ -245,10 +246,12 @@ def test_a_constant_imu_bias_leaves_the_lqr_loop_leaning_as_the_linear_model_say
     rows = simulate(study_scenario(8.0).with_set([f"sensors.imu_bias_deg={b}"]), direct=True)
     assert rows["theta_b_deg"][-1] == pytest.approx(rest[0] * b, rel=0.02)
     assert rows["theta_p_deg"][-1] == pytest.approx(rest[1] * b, rel=0.02)
-    table = np.zeros(2, dtype=[("final_theta_b_deg", "f8"), ("final_theta_p_deg", "f8")])
-    table[0] = (rows["theta_b_deg"][-1], rows["theta_p_deg"][-1])
-    table[1] = (30.0, -110.0)
-    assert list(stays_up(table)) == [True, False]
+    late = rows["time"] >= rows["time"][-1] - 0.5
+    table = np.zeros(3, dtype=[("late_theta_b_deg", "f8"), ("late_theta_p_deg", "f8")])
+    table[0] = (np.abs(rows["theta_b_deg"][late]).max(), np.abs(rows["theta_p_deg"][late]).max())
+    table[1] = (30.0, 110.0)
+    table[2] = (1.0, 60.0)
+    assert list(stays_up(table)) == [True, False, False]
 
 
 @pytest.mark.parametrize("strategy", [1, 5])
@@ -273,3 +276,73 @@ def test_imu_noise_reaches_the_torque_through_the_bicycle_gain(strategy):
     torque_noise = np.std(noisy["tau"][late] - clean["tau"][late])
     assert torque_noise == pytest.approx(gain * math.radians(sigma), rel=0.1)
     assert 0.09 < torque_noise < 0.13
+
+
+def test_default_sensors_is_default_with_every_sensor_parameter_stated():
+    """`default_sensors`: `default`'s plant, drive, controller, push and rates, the sensors between plant and
+    controller with every parameter in the file, sampling with the controller; the study applies the same."""
+    from orchestrator.scenario import SCENARIO_DIR, load_scenario
+    from orchestrator.sensors_study import SCENARIO_SENSORS, scenario_sensor_settings
+
+    default, sensed = load_scenario("default"), load_scenario(SCENARIO_SENSORS)
+    assert sensed.system == "motor_sensors"
+    for instance in ("plant", "motor", "controller"):
+        assert sensed.params[instance] == default.params[instance], instance
+    assert sensed.disturbance == default.disturbance and sensed.stop_time == default.stop_time
+    assert sensed.rates.sensors == sensed.rates.controller == sensed.params["sensors"]["sample_period"]
+    written = tomllib.loads((SCENARIO_DIR / f"{SCENARIO_SENSORS}.toml").read_text())["sensors"]
+    assert {k.removesuffix("_deg") for k in written} == {name for name, *_ in SensorParams.field_info()}
+    setup = sensed.to_setup()
+    assert not setup.sensors.passes_through
+    assert with_sensors("default", IDEAL).with_set(scenario_sensor_settings()).to_setup().sensors == setup.sensors
+
+
+def test_default_sensors_balances_through_the_push_for_every_seed():
+    """The noise of `default_sensors` over 16 seeds (the study: 32): every run stays up through the push and
+    ends within 0.1° of upright. With 0.05° of IMU noise instead of 0.02° some fall; a bias of −0.01°
+    against the push fells most, +0.01° none (docs/sensors.md)."""
+    from orchestrator.batch import simulate_batch
+    from orchestrator.scenario import load_scenario
+    from orchestrator.sensors_study import stays_up
+
+    scenario = load_scenario("default_sensors")
+    seeds = [scenario.with_set([f"sensors.seed={s}"]).to_setup() for s in range(1, 17)]
+    table, _ = simulate_batch(seeds)
+    assert list(table["status"]) == [0] * 16
+    assert stays_up(table).all()
+    assert np.abs(table["final_theta_b_deg"]).max() < 0.1
+    def up(change):
+        return stays_up(simulate_batch([scenario.with_set([f"sensors.seed={s}", change]).to_setup()
+                                        for s in range(1, 17)])[0]).sum()
+
+    assert 0 < up("sensors.imu_noise_deg=0.05") < 16
+    assert up("sensors.imu_bias_deg=-0.01") < 8
+    assert up("sensors.imu_bias_deg=0.01") == 16
+
+
+@pytest.mark.slow
+def test_default_sensors_balances_through_the_push_through_the_fmus(fmu_dir):
+    """The whole 6 s of `default_sensors` through the four FMUs: the direct run's numbers to 1e-9."""
+    from orchestrator.run import simulate
+    from orchestrator.scenario import load_scenario
+
+    scenario = load_scenario("default_sensors")
+    fmus, direct = simulate(scenario, fmu_dir=fmu_dir), simulate(scenario, direct=True)
+    for column in direct.dtype.names:
+        np.testing.assert_allclose(fmus[column], direct[column], rtol=0, atol=1e-9, err_msg=column)
+
+
+def test_the_study_draws_its_figures_from_its_shipped_tables(tmp_path):
+    """docs/sensors.md's figures come from the tables beside them: `--plot` redraws them from the CSVs."""
+    import shutil
+    from pathlib import Path
+
+    from orchestrator.sensors_study import main
+
+    figures = Path(__file__).parents[1] / "docs" / "figures"
+    for name in ("sensors_success.csv", "sensors_roa.csv", "sensors_roa_map.csv"):
+        shutil.copy(figures / name, tmp_path / name)
+    assert main(["--out-dir", str(tmp_path), "--plot"]) == 0
+    for name in ("sensors_success.png", "sensors_roa.png", "sensors_roa_map.png"):
+        assert (tmp_path / name).stat().st_size > 20_000, name
+        assert (figures / name).is_file(), name
