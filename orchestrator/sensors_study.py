@@ -13,10 +13,13 @@ A run *stays up* when it is near upright, off the stops, over its last 0.5 s: |�
 up). Each noise level runs over ``SEEDS`` seeds; the deterministic errors (bias, quantisation, delay)
 once. The filter's T_f is studied with the rates by difference of angles with 0.02° of noise each.
 
-The success part writes ``sensors_success.csv``; the ROA part maps, for the two balance controllers,
-which starts at rest stay up (``ROA_GRID``) against each error (``sensors_roa.csv``), and the map with
-ideal and with ``default_sensors``' sensors (``sensors_roa_map.csv``); ``--plot`` draws the figures of
-docs/sensors.md from the tables. The sweeps run on the batch engine, the swing-up on the scalar one.
+The parts (``--part``): ``success`` writes ``sensors_success.csv``; ``realistic`` runs ``default_sensors``'
+sensors on each controller and on ``default`` over 32 seeds (``sensors_realistic.csv``); ``swing_up``
+runs the throw from docs/swingup.md's 46 starts at the stops with a few sensor cases
+(``sensors_swing_up.csv``); ``roa`` maps, for the two balance controllers, which starts at rest stay up
+(``roa_starts``) against each error (``sensors_roa.csv``), and the maps with ideal and with
+``default_sensors``' sensors (``sensors_roa_map.csv``). ``--plot`` draws the figures of docs/sensors.md
+from the tables. The sweeps run on the batch engine, the swing-up on the scalar one.
 """
 
 from __future__ import annotations
@@ -250,6 +253,41 @@ def realistic_rows(client) -> list[str]:
     return lines
 
 
+#: The swing-up's starts: at rest with the bicycle on either stop and the pendulum at −110°, −100°, …,
+#: 110° (docs/swingup.md's 46 starts), 10 s each; and the sensor cases tried on them (one seed each).
+SWING_UP_STARTS = [(b, float(p)) for b in (-30.0, 30.0) for p in np.arange(-110.0, 110.01, 10.0)]
+SWING_UP_STOP = 10.0
+#: Each case: (on ``default_sensors``' sensors rather than ideal ones, the changes).
+SWING_UP_CASES = {
+    "ideal": (False, ()),
+    "IMU noise 0.2°": (False, ("sensors.imu_noise_deg=0.2",)),
+    "IMU noise 1°": (False, ("sensors.imu_noise_deg=1.0",)),
+    "IMU drift 0.05 °/√s": (False, ("sensors.imu_drift_deg=0.05",)),
+    "potentiometer resolution 1°": (False, ("sensors.pot_resolution_deg=1.0",)),
+    "delay 3 ms": (False, ("sensors.delay=3",)),
+    "difference of noisy angles, T_f 5 ms": (False, (*DIFFERENCE, "sensors.filter_time=0.005")),
+    f"{SCENARIO_SENSORS}' sensors": (True, ()),
+    f"{SCENARIO_SENSORS}' sensors, gyro, T_f 5 ms": (True, ("sensors.rate_estimator=2", "sensors.gyro_noise=0.003",
+                                                            "sensors.filter_time=0.005")),
+}
+
+
+def swing_up_rows(client) -> list[str]:
+    """The learned throw from each of ``SWING_UP_STARTS`` with each of ``SWING_UP_CASES`` (seed 1): a CSV
+    line per case with how many starts swing up and stay up."""
+    scenario = controller_scenario("swing_up", stop_time=SWING_UP_STOP)
+    lines = []
+    for case, (realistic, changes) in SWING_UP_CASES.items():
+        settings = [*(scenario_sensor_settings() if realistic else ["sensors.seed=1"]), *changes]
+        points = [(*settings, f"plant.theta_b0_deg={b!r}", f"plant.theta_p0_deg={p!r}") for b, p in SWING_UP_STARTS]
+        results = run_points(scenario, points, client=client, progress=False)
+        up = stays_up({name: np.array([r[name] for r in results]) for name in ("late_theta_b_deg", "late_theta_p_deg")})
+        peak = np.array([r["peak_tau"] for r in results])
+        lines.append(f"{case},{len(points)},{int(up.sum())},{np.median(peak):.1f}")
+        print(lines[-1], flush=True)
+    return lines
+
+
 def _read(path: Path) -> np.ndarray:
     return np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8")
 
@@ -357,7 +395,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out-dir", type=Path, default=Path("results"))
     parser.add_argument("--workers", type=int, default=None)
-    parser.add_argument("--part", choices=("success", "realistic", "roa", "all"), default="all")
+    parser.add_argument("--part", choices=("success", "realistic", "swing_up", "roa", "all"), default="all")
     parser.add_argument("--plot", action="store_true", help="only draw the figures from the tables in --out-dir")
     args = parser.parse_args(argv)
     args.out_dir.mkdir(parents=True, exist_ok=True)
@@ -374,6 +412,9 @@ def main(argv: list[str] | None = None) -> int:
                 lines = ["controller,push,rates,filter_time,imu_bias_deg,seeds,stays_up,median_peak_tau,"
                          "worst_peak_tau_up", *realistic_rows(client)]
                 (args.out_dir / "sensors_realistic.csv").write_text("\n".join(lines) + "\n")
+            if args.part in ("swing_up", "all"):
+                lines = ["case,starts,stay_up,median_peak_tau", *swing_up_rows(client)]
+                (args.out_dir / "sensors_swing_up.csv").write_text("\n".join(lines) + "\n")
             if args.part in ("roa", "all"):
                 lines = ["controller,error,value,area_deg2,fraction"]
                 for controller in ("lqr", "pfl_lqr"):
