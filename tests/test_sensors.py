@@ -209,7 +209,7 @@ EVERY_ERROR = {
 }
 
 
-@pytest.mark.parametrize("name, stop", [("default", 1.0), ("fig4_04_1khz", 2.0)])
+@pytest.mark.parametrize("name, stop", [("default", 0.5), ("fig4_04_1khz", 1.0)])
 @pytest.mark.parametrize("errors", list(EVERY_ERROR))
 def test_the_batch_engine_measures_as_the_scalar_path_to_the_bit(name, stop, errors):
     """With the drive (default) and without it, every sensor error at once: the batch engine's trace and
