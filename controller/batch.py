@@ -210,7 +210,7 @@ def sensor_constants(sensors: Sensors) -> np.ndarray:
     """The constants vector of a Sensors block: its parameters, the low-pass's a = e^(−T/T_f), pass-through."""
     p = sensors.params
     return np.array([p.sample_period, p.pot_resolution, p.pot_noise, p.imu_noise, p.imu_bias, p.imu_drift,
-                     p.gyro_noise, RATE_ESTIMATORS[p.rate_estimator], sensors._a, p.delay, p.seed,
+                     p.gyro_noise, RATE_ESTIMATORS[p.rate_estimator], sensors.filter_coefficient, p.delay, p.seed,
                      p.passes_through])
 
 

@@ -117,7 +117,8 @@ class Sensors:
     def __init__(self, params: SensorParams | None = None):
         self.params = params if params is not None else SensorParams()
         T, tf = self.params.sample_period, self.params.filter_time
-        self._a = math.exp(-T / tf) if tf > 0.0 else 0.0  # the low-pass over one held sample
+        #: a = e^(−T/T_f): Eq. 3.37's low-pass over one held sample (0 without a filter)
+        self.filter_coefficient = math.exp(-T / tf) if tf > 0.0 else 0.0
         self._passes_through = self.params.passes_through
         self.reset()
 
@@ -198,7 +199,7 @@ class Sensors:
         p = self.params
         prev_b, prev_p = self._last if n > 0 and math.isfinite(self._last[0]) else (theta_b, theta_p)
         raw = ((theta_b - prev_b) / p.sample_period, (theta_p - prev_p) / p.sample_period)
-        a = self._a
+        a = self.filter_coefficient
         self._filtered = (a * self._filtered[0] + (1.0 - a) * raw[0], a * self._filtered[1] + (1.0 - a) * raw[1])
         if p.rate_estimator == "gyro":
             omega_b = x[2] + (p.gyro_noise * gaussian(p.seed, n, GYRO) if p.gyro_noise > 0.0 else 0.0)

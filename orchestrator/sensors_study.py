@@ -66,7 +66,7 @@ ROA_THETA_B = np.arange(-8.0, 8.01, 0.5)
 ROA_OFFSET = np.arange(-25.0, 25.01, 1.0)
 ROA_SLOPE = -12.0
 ROA_STOP = 3.0
-#: The --set names of the sensors of ``default_sensors`` (its [sensors] section, with their reasons there).
+#: The scenario whose [sensors] section (values and reasons) is the realistic set of the study.
 SCENARIO_SENSORS = "default_sensors"
 
 
@@ -168,11 +168,14 @@ def roa_cell_deg2() -> float:
     return float((ROA_THETA_B[1] - ROA_THETA_B[0]) * (ROA_OFFSET[1] - ROA_OFFSET[0]))
 
 
-def _roa_up(scenario: Scenario, settings: list[str], client) -> np.ndarray:
-    """Which of ``roa_starts`` stay up with ``settings`` applied."""
-    points = [(*settings, f"plant.theta_b0_deg={b!r}", f"plant.theta_p0_deg={p!r}") for b, p in roa_starts()]
+def _starts_up(scenario: Scenario, settings: list[str], starts, client) -> tuple[np.ndarray, np.ndarray]:
+    """Which of ``starts`` ((θb0, θp0) [deg], at rest) stay up with ``settings`` applied, and their peak
+    torques [N m]."""
+    points = [(*settings, f"plant.theta_b0_deg={b!r}", f"plant.theta_p0_deg={p!r}") for b, p in starts]
     results = run_points(scenario, points, client=client, progress=False)
-    return stays_up({name: np.array([r[name] for r in results]) for name in ("late_theta_b_deg", "late_theta_p_deg")})
+    table = {name: np.array([r[name] for r in results]) for name in ("late_theta_b_deg", "late_theta_p_deg",
+                                                                      "peak_tau")}
+    return stays_up(table), table["peak_tau"]
 
 
 def roa_rows(controller: str, client) -> list[str]:
@@ -183,7 +186,7 @@ def roa_rows(controller: str, client) -> list[str]:
                                   for name, values, others in ROA_ERRORS for value in values]
     lines = []
     for name, value, settings in cases:
-        up = _roa_up(scenario, settings, client)
+        up, _ = _starts_up(scenario, settings, roa_starts(), client)
         lines.append(f"{controller},{name},{value},{up.sum() * roa_cell_deg2():.1f},{up.mean():.4f}")
         print(lines[-1], flush=True)
     return lines
@@ -201,7 +204,7 @@ def roa_map_rows(client) -> list[str]:
     for controller in ("lqr", "pfl_lqr"):
         scenario = controller_scenario(controller, stop_time=ROA_STOP)
         for sensors, settings in (("ideal", []), (SCENARIO_SENSORS, scenario_sensor_settings())):
-            up = _roa_up(scenario, settings, client)
+            up, _ = _starts_up(scenario, settings, roa_starts(), client)
             lines += [f"{controller},{sensors},{b},{p},{int(u)}" for (b, p), u in zip(roa_starts(), up, strict=True)]
             print(f"{controller},{sensors}: {up.sum() * roa_cell_deg2():.1f} deg2", flush=True)
     return lines
@@ -279,11 +282,8 @@ def swing_up_rows(client) -> list[str]:
     lines = []
     for case, (realistic, changes) in SWING_UP_CASES.items():
         settings = [*(scenario_sensor_settings() if realistic else ["sensors.seed=1"]), *changes]
-        points = [(*settings, f"plant.theta_b0_deg={b!r}", f"plant.theta_p0_deg={p!r}") for b, p in SWING_UP_STARTS]
-        results = run_points(scenario, points, client=client, progress=False)
-        up = stays_up({name: np.array([r[name] for r in results]) for name in ("late_theta_b_deg", "late_theta_p_deg")})
-        peak = np.array([r["peak_tau"] for r in results])
-        lines.append(f"{case},{len(points)},{int(up.sum())},{np.median(peak):.1f}")
+        up, peak = _starts_up(scenario, settings, SWING_UP_STARTS, client)
+        lines.append(f"{case},{len(SWING_UP_STARTS)},{int(up.sum())},{np.median(peak):.1f}")
         print(lines[-1], flush=True)
     return lines
 
