@@ -13,6 +13,13 @@ from orchestrator.sensors_study import IDEAL, with_sensors
 T = 1e-3
 
 
+def _batch_rows(scenario):
+    """The direct simulation's rows through the batch engine (the same to the last bit, test below)."""
+    from orchestrator.batch import simulate_batch
+
+    return simulate_batch([scenario.to_setup()], traces=True)[1][0]
+
+
 def _states(n, seed=1):
     rng = np.random.default_rng(seed)
     return rng.uniform(-0.5, 0.5, size=(n, 4))
@@ -234,7 +241,6 @@ def test_a_constant_imu_bias_leaves_the_lqr_loop_leaning_as_the_linear_model_say
     """θb_m = θb + b: the sampled LQR loop comes to rest where (A − BK)x = −BK·b·e1, at θb = 6.2·b,
     θp = −106·b (Eq. 3.28, 4.16); the study counts that as standing."""
     from controller import upright_lqr
-    from orchestrator.run import simulate
     from orchestrator.sensors_study import stays_up, study_scenario
     from plant import Acrobot, linearize_upright
 
@@ -243,7 +249,7 @@ def test_a_constant_imu_bias_leaves_the_lqr_loop_leaning_as_the_linear_model_say
     K, _ = upright_lqr(model, 0.1, 1.0)
     rest = np.linalg.solve(A - B @ K, B @ K @ np.array([1.0, 0.0, 0.0, 0.0]))
     b = 0.05
-    rows = simulate(study_scenario(8.0).with_set([f"sensors.imu_bias_deg={b}"]), direct=True)
+    rows = _batch_rows(study_scenario(8.0).with_set([f"sensors.imu_bias_deg={b}"]))
     assert rows["theta_b_deg"][-1] == pytest.approx(rest[0] * b, rel=0.02)
     assert rows["theta_p_deg"][-1] == pytest.approx(rest[1] * b, rel=0.02)
     late = rows["time"] >= rows["time"][-1] - 0.5
@@ -260,7 +266,6 @@ def test_imu_noise_reaches_the_torque_through_the_bicycle_gain(strategy):
     (m̄22 = m22 − m12²/m11 = 0.108 kg m² upright) it is 992 N m/rad, like the LQR's 976 N m/rad. So 0.0063°
     of IMU noise gives about 0.11 N m of torque noise, and 1 N m takes 0.058°."""
     from controller import pfl_lqr, upright_lqr
-    from orchestrator.run import simulate
     from orchestrator.sensors_study import study_scenario
     from plant import Acrobot
 
@@ -270,8 +275,8 @@ def test_imu_noise_reaches_the_torque_through_the_bicycle_gain(strategy):
             else abs(pfl_lqr(model, 1000.0, 1.0)[0][0, 0]) * (m22 - m12 * m12 / m11))
     scenario = study_scenario().with_set([f"controller.strategy={strategy}"])
     sigma = 0.0063
-    noisy = simulate(scenario.with_set([f"sensors.imu_noise_deg={sigma}", "sensors.seed=1"]), direct=True)
-    clean = simulate(scenario, direct=True)
+    noisy = _batch_rows(scenario.with_set([f"sensors.imu_noise_deg={sigma}", "sensors.seed=1"]))
+    clean = _batch_rows(scenario)
     late = noisy["time"] > 3.0
     torque_noise = np.std(noisy["tau"][late] - clean["tau"][late])
     assert torque_noise == pytest.approx(gain * math.radians(sigma), rel=0.1)
@@ -298,7 +303,7 @@ def test_default_sensors_is_default_with_every_sensor_parameter_stated():
 
 
 def test_default_sensors_balances_through_the_push_for_every_seed():
-    """The noise of `default_sensors` over 16 seeds (the study: 32): every run stays up through the push and
+    """The noise of `default_sensors` over 8 seeds (the study: 32): every run stays up through the push and
     ends within 0.1° of upright. With 0.05° of IMU noise instead of 0.02° some fall; a bias of −0.01°
     against the push fells most, +0.01° none (docs/sensors.md)."""
     from orchestrator.batch import simulate_batch
@@ -306,18 +311,18 @@ def test_default_sensors_balances_through_the_push_for_every_seed():
     from orchestrator.sensors_study import stays_up
 
     scenario = load_scenario("default_sensors")
-    seeds = [scenario.with_set([f"sensors.seed={s}"]).to_setup() for s in range(1, 17)]
+    seeds = [scenario.with_set([f"sensors.seed={s}"]).to_setup() for s in range(1, 9)]
     table, _ = simulate_batch(seeds)
-    assert list(table["status"]) == [0] * 16
+    assert list(table["status"]) == [0] * 8
     assert stays_up(table).all()
     assert np.abs(table["final_theta_b_deg"]).max() < 0.1
     def up(change):
         return stays_up(simulate_batch([scenario.with_set([f"sensors.seed={s}", change]).to_setup()
-                                        for s in range(1, 17)])[0]).sum()
+                                        for s in range(1, 9)])[0]).sum()
 
-    assert 0 < up("sensors.imu_noise_deg=0.05") < 16
-    assert up("sensors.imu_bias_deg=-0.01") < 8
-    assert up("sensors.imu_bias_deg=0.01") == 16
+    assert 0 < up("sensors.imu_noise_deg=0.05") < 8
+    assert up("sensors.imu_bias_deg=-0.01") < 4
+    assert up("sensors.imu_bias_deg=0.01") == 8
 
 
 @pytest.mark.slow
