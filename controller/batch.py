@@ -200,7 +200,7 @@ def do_step(C, t, h, x, tau_ref, mode, engaged, n_next):
 (S_PERIOD, S_POT_RES, S_POT_NOISE, S_IMU_NOISE, S_IMU_BIAS, S_IMU_DRIFT, S_GYRO_NOISE, S_ESTIMATOR, S_A, S_DELAY,
  S_SEED, S_PASSES) = range(12)
 N_SENSOR_CONSTANTS = 12
-RATES_TRUE, RATES_GYRO = RATE_ESTIMATORS["true"], RATE_ESTIMATORS["gyro"]
+RATES_TRUE, RATES_GYRO, RATES_GYRO_FILTERED = (RATE_ESTIMATORS[k] for k in ("true", "gyro", "gyro_filtered"))
 _GOLDEN, _MIX1, _MIX2 = np.uint64(0x9E3779B97F4A7C15), np.uint64(0xBF58476D1CE4E5B9), np.uint64(0x94D049BB133111EB)
 _U2, _U11, _U27, _U30, _U31 = np.uint64(2), np.uint64(11), np.uint64(27), np.uint64(30), np.uint64(31)
 _ONE = np.uint64(1)
@@ -253,11 +253,16 @@ def sensor_sample(S, n, x, state, ring):
     else:
         prev_b, prev_p = last if n > 0 and math.isfinite(last[0]) else (theta_b, theta_p)
         raw_b, raw_p = (theta_b - prev_b) / S[S_PERIOD], (theta_p - prev_p) / S[S_PERIOD]
+        gyro = 0.0
+        if S[S_ESTIMATOR] == RATES_GYRO or S[S_ESTIMATOR] == RATES_GYRO_FILTERED:
+            gyro = x[2] + (S[S_GYRO_NOISE] * gaussian(seed, n, GYRO) if S[S_GYRO_NOISE] > 0.0 else 0.0)
+            if S[S_ESTIMATOR] == RATES_GYRO_FILTERED:
+                raw_b = gyro
         a = S[S_A]
         filtered = (a * filtered[0] + (1.0 - a) * raw_b, a * filtered[1] + (1.0 - a) * raw_p)
         rate_b, rate_p = filtered
         if S[S_ESTIMATOR] == RATES_GYRO:
-            rate_b = x[2] + (S[S_GYRO_NOISE] * gaussian(seed, n, GYRO) if S[S_GYRO_NOISE] > 0.0 else 0.0)
+            rate_b = gyro
     last = (theta_b, theta_p)
     delay = int(S[S_DELAY])
     if delay == 0:

@@ -8,7 +8,9 @@ are one of
 * ``true``: the plant's rates, untouched;
 * ``difference``: the measured angles differenced over one sample, Ω̂ = (θ(k) − θ(k−1))/T
   (Eq. 3.36), through the low-pass 1/(1 + T_f·s) (Eq. 3.37, exact for a held input);
-* ``gyro``: the IMU's rate gyro for θ̇b (white noise), the difference estimate for θ̇p.
+* ``gyro``: the IMU's rate gyro for θ̇b (white noise), the difference estimate for θ̇p;
+* ``gyro_filtered``: the gyro's θ̇b through the same low-pass as the difference estimate of θ̇p, so
+  that both rates lag by T_f (the balance needs equal lags, docs/sensors.md).
 
 Everything is sampled at the instants n·T and held in between, as the Supervisor samples; a
 transport delay of d samples outputs the measurement of d samples earlier (the first measurement
@@ -29,7 +31,7 @@ from plant.parameterset import parameter as _p
 from .sampling import sample_instants
 
 #: The rate estimators and their Integer codes in Sensors.fmu.
-RATE_ESTIMATORS = {"true": 0, "difference": 1, "gyro": 2}
+RATE_ESTIMATORS = {"true": 0, "difference": 1, "gyro": 2, "gyro_filtered": 3}
 #: Noise channels (the c of a draw).
 POT, IMU, DRIFT, GYRO = range(4)
 _MASK = (1 << 64) - 1
@@ -50,9 +52,11 @@ class SensorParams(ParameterSet):
     imu_bias: float = _p(0.0, "rad", "IMU roll bias at t = 0", "Sec. 2.2.1", (-0.1, 0.1))
     imu_drift: float = _p(0.0, "rad", "IMU bias drift: the random-walk bias's standard deviation after 1 s "
                           "(it grows with √t; numerically the rate in rad/√s)", "Sec. 2.2.1", (0.0, 0.1))
-    gyro_noise: float = _p(0.0, "rad/s", "rate gyro white noise, standard deviation (rate_estimator gyro)",
+    gyro_noise: float = _p(0.0, "rad/s", "rate gyro white noise, standard deviation (rate_estimator gyro, "
+                           "gyro_filtered)",
                            "Sec. 2.2.1", (0.0, 10.0))
-    rate_estimator: str = _p("true", "", "rates: true, difference (Eq. 3.36-3.37) or gyro (θ̇b from the gyro)",
+    rate_estimator: str = _p("true", "", "rates: true, difference (Eq. 3.36-3.37), gyro (θ̇b from the gyro) or "
+                             "gyro_filtered (the gyro through the low-pass too)",
                              "Sec. 3.9.4")
     filter_time: float = _p(0.0, "s", "low-pass time constant T_f of the difference estimate, 0: none",
                             "Eq. 3.37", (0.0, 10.0))
@@ -195,15 +199,18 @@ class Sensors:
         return self.outputs
 
     def _estimate(self, n, x, theta_b, theta_p):
-        """Eq. 3.36-3.37 on the measured angles; the gyro's θ̇b for ``gyro``."""
+        """Eq. 3.36-3.37 on the measured angles; the gyro's θ̇b for ``gyro``, filtered for ``gyro_filtered``."""
         p = self.params
         prev_b, prev_p = self._last if n > 0 and math.isfinite(self._last[0]) else (theta_b, theta_p)
         raw = ((theta_b - prev_b) / p.sample_period, (theta_p - prev_p) / p.sample_period)
+        if p.rate_estimator in ("gyro", "gyro_filtered"):
+            gyro = x[2] + (p.gyro_noise * gaussian(p.seed, n, GYRO) if p.gyro_noise > 0.0 else 0.0)
+            if p.rate_estimator == "gyro_filtered":
+                raw = (gyro, raw[1])
         a = self.filter_coefficient
         self._filtered = (a * self._filtered[0] + (1.0 - a) * raw[0], a * self._filtered[1] + (1.0 - a) * raw[1])
         if p.rate_estimator == "gyro":
-            omega_b = x[2] + (p.gyro_noise * gaussian(p.seed, n, GYRO) if p.gyro_noise > 0.0 else 0.0)
-            return omega_b, self._filtered[1]
+            return gyro, self._filtered[1]
         return self._filtered
 
     # ----- state ----------------------------------------------------------------------

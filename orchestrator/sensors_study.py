@@ -6,7 +6,7 @@ and Supervisor, the ideal actuator:
 * ``lqr``: the LQR of Eq. 4.16 (``fig4_04_1khz``) from the default start (0.5°, 1°), 5 s, without
   and with the default scenario's push (5.1 N m for 100 ms, here at 2 s);
 * ``pfl_lqr``: the PFL-LQR of Eq. 4.40 the same way;
-* ``swing_up``: the learned throw from the limits (``swingup``, 30°, 110°), 5 s.
+* ``swing_up``: the learned throw from the limits (``swingup``, 30°, 110°), 10 s.
 
 A run *stays up* when it is near upright, off the stops, over its last 0.5 s: |θb| < 5°, |θp| < 45°
 (a constant IMU bias b leaves the LQR loop at rest leaning, at θb = 6.2·b, θp = −106·b, which stays
@@ -52,6 +52,8 @@ ERRORS = (
 )
 #: The controllers studied and whether the push is studied for them.
 CONTROLLERS = {"lqr": True, "pfl_lqr": True, "swing_up": False}
+#: The throw's runs [s]: docs/swingup.md's target is a balance within 10 s.
+SWING_UP_STOP = 10.0
 #: The errors and levels of the ROA part (one seed per level: the map averages over its starts).
 ROA_ERRORS = (
     ("sensors.imu_noise_deg", (0.05, 0.2, 0.5, 1.0), ()),
@@ -103,7 +105,7 @@ def study_scenario(stop_time: float = 5.0, push: bool = False) -> Scenario:
         ["plant.theta_b0_deg=0.5", "plant.theta_p0_deg=1.0", *(push_settings if push else [])])
 
 
-def controller_scenario(controller: str, push: bool = False, stop_time: float = 5.0) -> Scenario:
+def controller_scenario(controller: str, push: bool = False, stop_time: float | None = None) -> Scenario:
     """The study's scenario of ``controller`` (``CONTROLLERS``) with ideal sensors.
 
     Parameters
@@ -112,8 +114,9 @@ def controller_scenario(controller: str, push: bool = False, stop_time: float = 
         ``lqr``, ``pfl_lqr`` or ``swing_up``.
     push : bool
         With the push at 2 s (the balance controllers only).
-    stop_time : float
-        [s]
+    stop_time : float, optional
+        [s]; by default 5 s for the balance, ``SWING_UP_STOP`` for the throw (docs/swingup.md's target:
+        balanced within 10 s).
 
     Returns
     -------
@@ -122,9 +125,9 @@ def controller_scenario(controller: str, push: bool = False, stop_time: float = 
     if controller == "swing_up":
         if push:
             raise ValueError("the swing-up is studied without the push")
-        return with_sensors("swingup", IDEAL, stop_time)
+        return with_sensors("swingup", IDEAL, stop_time or SWING_UP_STOP)
     strategy = {"lqr": 1, "pfl_lqr": 5}[controller]
-    return study_scenario(stop_time, push).with_set([f"controller.strategy={strategy}"])
+    return study_scenario(stop_time or 5.0, push).with_set([f"controller.strategy={strategy}"])
 
 
 def stays_up(table: np.ndarray) -> np.ndarray:
@@ -210,12 +213,13 @@ def roa_map_rows(client) -> list[str]:
     return lines
 
 
-#: Seeds of the realistic part, the T_f it tries [s], and its two rate estimators: ``default_sensors``'
-#: difference of angles (Eq. 3.36-3.37), and θ̇b from a MEMS rate gyro (0.003 rad/s of white noise at
-#: 1 kHz, about 0.008 °/s/√Hz) with θ̇p still by difference.
+#: Seeds of the realistic part, the T_f it tries [s], and its rate estimators: ``default_sensors``'
+#: difference of angles (Eq. 3.36-3.37); θ̇b from a MEMS rate gyro (0.003 rad/s of white noise at
+#: 1 kHz, about 0.008 °/s/√Hz) with θ̇p still by difference; the same gyro through the low-pass too.
 REALISTIC_SEEDS = 32
 REALISTIC_FILTER_TIMES = (0.002, 0.005, 0.01, 0.02, 0.05)
-REALISTIC_RATES = {"difference": (), "gyro": ("sensors.rate_estimator=2", "sensors.gyro_noise=0.003")}
+REALISTIC_RATES = {"difference": (), "gyro": ("sensors.rate_estimator=2", "sensors.gyro_noise=0.003"),
+                   "gyro_filtered": ("sensors.rate_estimator=3", "sensors.gyro_noise=0.003")}
 #: The IMU biases [deg] tried on ``default`` with ``default_sensors``' sensors as they are.
 REALISTIC_BIASES_DEG = (-0.01, -0.005, 0.005, 0.01)
 
@@ -257,9 +261,8 @@ def realistic_rows(client) -> list[str]:
 
 
 #: The swing-up's starts: at rest with the bicycle on either stop and the pendulum at −110°, −100°, …,
-#: 110° (docs/swingup.md's 46 starts), 10 s each; and the sensor cases tried on them (one seed each).
+#: 110° (docs/swingup.md's 46 starts); and the sensor cases tried on them (one seed each).
 SWING_UP_STARTS = [(b, float(p)) for b in (-30.0, 30.0) for p in np.arange(-110.0, 110.01, 10.0)]
-SWING_UP_STOP = 10.0
 #: Each case: (on ``default_sensors``' sensors rather than ideal ones, the changes).
 SWING_UP_CASES = {
     "ideal": (False, ()),
@@ -272,13 +275,14 @@ SWING_UP_CASES = {
     f"{SCENARIO_SENSORS}' sensors": (True, ()),
     f"{SCENARIO_SENSORS}' sensors, gyro, T_f 5 ms": (True, ("sensors.rate_estimator=2", "sensors.gyro_noise=0.003",
                                                             "sensors.filter_time=0.005")),
+    f"{SCENARIO_SENSORS}' sensors, filtered gyro": (True, ("sensors.rate_estimator=3", "sensors.gyro_noise=0.003")),
 }
 
 
 def swing_up_rows(client) -> list[str]:
     """The learned throw from each of ``SWING_UP_STARTS`` with each of ``SWING_UP_CASES`` (seed 1): a CSV
     line per case with how many starts swing up and stay up."""
-    scenario = controller_scenario("swing_up", stop_time=SWING_UP_STOP)
+    scenario = controller_scenario("swing_up")
     lines = []
     for case, (realistic, changes) in SWING_UP_CASES.items():
         settings = [*(scenario_sensor_settings() if realistic else ["sensors.seed=1"]), *changes]

@@ -100,6 +100,28 @@ def test_the_gyro_gives_the_bicycle_rate_with_its_noise_and_the_pendulum_rate_by
     np.testing.assert_array_equal(out[1:, 3], np.diff(xs[:, 1]) / T)
 
 
+def test_the_filtered_gyro_lags_the_bicycle_rate_as_the_difference_estimate_does():
+    """gyro_filtered: the gyro's θ̇b through the same 1/(1 + T_f s) as θ̇p. On a ramp of both angles, its θ̇b
+    is the difference estimate's one sample earlier (the difference has no rate before its second sample),
+    to rounding, and the pendulum rate is the difference estimate's exactly."""
+    n = 300
+    t = np.arange(n) * T
+    xs = np.column_stack([0.2 * t, -0.1 * t, np.full(n, 0.2), np.full(n, -0.1)])
+    params = SensorParams(filter_time=0.01)
+    difference = _run(params.with_(rate_estimator="difference"), xs)
+    gyro = _run(params.with_(rate_estimator="gyro_filtered"), xs)
+    np.testing.assert_allclose(gyro[:-1, 2], difference[1:, 2], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(gyro[:, 3], difference[:, 3])
+    a = math.exp(-T / 0.01)
+    assert gyro[0, 2] == pytest.approx((1 - a) * 0.2, rel=1e-12)   # the gyro has a rate at the first sample
+    at_rest = np.zeros((4000, 4))
+    noisy = _run(params.with_(rate_estimator="gyro_filtered", gyro_noise=0.01, seed=2), at_rest)
+    unfiltered = _run(params.with_(rate_estimator="gyro", gyro_noise=0.01, seed=2), at_rest)
+    # white noise through the low-pass: σ·√((1 − a)/(1 + a)), 0.0022 rad/s at T_f = 10 ms
+    assert np.std(noisy[100:, 2]) == pytest.approx(0.01 * math.sqrt((1 - a) / (1 + a)), rel=0.1)
+    assert np.std(unfiltered[:, 2]) == pytest.approx(0.01, rel=0.05)
+
+
 def test_a_delay_of_d_samples_outputs_the_measurement_of_d_samples_earlier():
     xs = _states(100)
     out = _run(SensorParams(delay=3), xs)
@@ -213,6 +235,8 @@ EVERY_ERROR = {
                        rate_estimator=1, filter_time=0.01, delay=3, seed=5),
     "gyro": dict(pot_noise=math.radians(0.02), imu_noise=math.radians(0.02), gyro_noise=0.003, rate_estimator=2,
                  filter_time=0.002, delay=1, seed=7),
+    "gyro_filtered": dict(pot_resolution=math.radians(340 / 4096), imu_noise=math.radians(0.02), gyro_noise=0.003,
+                          rate_estimator=3, filter_time=0.01, delay=2, seed=9),
 }
 
 
