@@ -11,6 +11,8 @@ import math
 
 import pytest
 
+from controller.sensors import RATE_ESTIMATORS
+
 from conftest import last_error
 
 DISCARD = 2
@@ -49,8 +51,8 @@ OUT_OF_BOUNDS = [
     ("Supervisor", "m_p", -2.0), ("Supervisor", "sample_period", 0.0), ("Supervisor", "kp", -1.0),
     ("Supervisor", "K_3", math.nan), ("Supervisor", "strategy", 9), ("Supervisor", "u0_mode", -1),
     ("Supervisor", "pfl_inertia", 3), ("Supervisor", "r", 1.5), ("Supervisor", "roa_b", 1e-11),
-    ("Sensors", "imu_noise", -1e-3), ("Sensors", "sample_period", 0.0), ("Sensors", "rate_estimator", 3),
-    ("Sensors", "delay", -1), ("Sensors", "filter_time", math.nan),
+    ("Sensors", "imu_noise", -1e-3), ("Sensors", "sample_period", 0.0),
+    ("Sensors", "rate_estimator", len(RATE_ESTIMATORS)), ("Sensors", "delay", -1), ("Sensors", "filter_time", math.nan),
 ]
 
 

@@ -361,6 +361,7 @@ def test_default_sensors_balances_through_the_push_through_the_fmus(fmu_dir):
         np.testing.assert_allclose(fmus[column], direct[column], rtol=0, atol=1e-9, err_msg=column)
 
 
+@pytest.mark.slow
 def test_the_study_draws_its_figures_from_its_shipped_tables(tmp_path):
     """docs/sensors.md's figures come from the tables beside them: `--plot` redraws them from the CSVs."""
     import shutil
