@@ -182,12 +182,16 @@ def sample(C, x, engaged):
     return tau, mode, engaged
 
 
+@inline
+def sample_range(T, t, h, n_next):
+    """controller.sampling.sample_instants: (the first index n ≥ n_next with n·T ≥ t, the first at or after t + h)."""
+    return max(n_next, math.ceil(t / T - RATIO_TOL)), math.ceil((t + h) / T - RATIO_TOL)
+
+
 @jit
 def do_step(C, t, h, x, tau_ref, mode, engaged, n_next):
     """Supervisor.do_step: sample at every n·T in [t, t+h). Returns (τ_ref, mode, engaged, n_next, samples taken)."""
-    T = C[SAMPLE_PERIOD]
-    n_first = max(n_next, math.ceil(t / T - RATIO_TOL))
-    n_end = math.ceil((t + h) / T - RATIO_TOL)
+    n_first, n_end = sample_range(C[SAMPLE_PERIOD], t, h, n_next)
     for _ in range(n_first, n_end):
         tau_ref, mode, engaged = sample(C, x, engaged)
         if math.isnan(tau_ref):
@@ -276,9 +280,7 @@ def sensor_sample(S, n, x, state, ring):
 @jit
 def sensor_do_step(S, t, h, x, state, ring, n_next):
     """Sensors.do_step: sample at every n·T in [t, t + h) with x held. Returns (state, n_next)."""
-    T = S[S_PERIOD]
-    n_first = max(n_next, math.ceil(t / T - RATIO_TOL))
-    n_end = math.ceil((t + h) / T - RATIO_TOL)
+    n_first, n_end = sample_range(S[S_PERIOD], t, h, n_next)
     for n in range(n_first, n_end):
         state = sensor_sample(S, n, x, state, ring)
     return state, max(n_next, n_end)

@@ -19,6 +19,12 @@ def check_samples(h: float, n: int, period: float) -> None:
                          f"at most {MAX_SAMPLES_PER_STEP} are allowed per step")
 
 
+def check_step(h: float, period: float) -> None:
+    """ValueError if a first step of h [s], from t = 0, would span more than MAX_SAMPLES_PER_STEP samples
+    of ``period`` [s]: what ``sample_instants`` would refuse, checked before a run."""
+    check_samples(h, math.ceil(h / period - RATIO_TOL), period)
+
+
 def sample_instants(t: float, h: float, period: float, n_next: int, x) -> range:
     """The sample indices n ≥ n_next with n·period in [t, t + h).
 

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from plant.parameterset import ParameterSet
 from plant.parameterset import parameter as _p
 
-from .sampling import sample_instants
+from .sampling import check_step, sample_instants
 
 #: The rate estimators and their Integer codes in Sensors.fmu.
 RATE_ESTIMATORS = {"true": 0, "difference": 1, "gyro": 2, "gyro_filtered": 3}
@@ -158,6 +158,10 @@ class Sensors:
             self.sample(n, x)
         self._n_next = max(self._n_next, instants.stop)
         return self.outputs
+
+    def check_step(self, h: float) -> None:
+        """ValueError if the first step of length h would span more than ``MAX_SAMPLES_PER_STEP`` samples."""
+        check_step(h, self.params.sample_period)
 
     def sample(self, n: int, x) -> tuple[float, float, float, float]:
         """Measure the state x at sample n (t = n·T).

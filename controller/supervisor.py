@@ -6,12 +6,11 @@ import functools
 import math
 
 from plant import Acrobot, PlantParams
-from plant.tolerances import RATIO_TOL
 
 from . import laws
 from .lqr import pfl_lqr, upright_lqr
 from .params import ControllerParams
-from .sampling import check_samples, sample_instants
+from .sampling import check_step, sample_instants
 from .throw import STATE_LENGTH as THROW_STATE_LENGTH
 from .throw import LearnedThrow
 
@@ -104,8 +103,7 @@ class Supervisor:
 
     def check_step(self, h: float) -> None:
         """ValueError if the first step of length h, from t = 0, would span more than ``MAX_SAMPLES_PER_STEP``."""
-        period = self.params.sample_period
-        check_samples(h, math.ceil(h / period - RATIO_TOL), period)
+        check_step(h, self.params.sample_period)
 
     def sample(self, t: float, x) -> float:
         """Compute τ_ref from the state x at sample time t and update the mode. [N m]

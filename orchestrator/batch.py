@@ -40,6 +40,7 @@ from plant.tolerances import TIME_TOL
 
 from .direct import RECORD_DTYPE, Setup, build
 from .sweeps import BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW
+from .sweeps import RESULT_FIELDS as SWEEP_FIELDS
 
 #: the modules whose functions and constants the compiled engine holds
 COMPILED_MODULES = (pb, cb, mb, plant.limits, plant.simulator, plant.tolerances, controller.params,
@@ -47,8 +48,8 @@ COMPILED_MODULES = (pb, cb, mb, plant.limits, plant.simulator, plant.tolerances,
 #: sweeps' criterion of a balanced run (an argument of the engine, not compiled in)
 CRITERION = np.array([BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW])
 
-RESULT_FIELDS = ("balanced", "time_to_balance", "peak_tau", "peak_i_a", "final_theta_b_deg", "final_theta_p_deg",
-                 "late_theta_b_deg", "late_theta_p_deg")
+#: the numbers of a run: sweeps' own but its error flag (here the status)
+RESULT_FIELDS = tuple(f for f in SWEEP_FIELDS if f != "error")
 N_RESULTS = len(RESULT_FIELDS)
 #: per trajectory, integers: limit model, steps, block ratios, RK4 sub-steps, drive on/off, start on a limit,
 #: sensors on/off and their ratio

@@ -174,6 +174,8 @@ def build(setup: Setup) -> Blocks:
     if drive is not None:
         drive.step_ratio(n_motor * rates.base)
     n_sens = rates.ratio("sensors") if sensors is not None else 1
+    if sensors is not None:
+        sensors.check_step(n_sens * rates.base)
     return Blocks(plant, ctrl, drive, rates.base, n_plant, n_motor, n_ctrl, n_out, n_steps, sensors, n_sens)
 
 

@@ -54,7 +54,7 @@ def checked_value(instance: str, name: str, value: Any) -> Any:
     Parameters
     ----------
     instance : str
-        plant, motor or controller.
+        plant, motor, controller or sensors.
     name : str
         An FMU parameter of that instance.
     value : Any
@@ -94,7 +94,7 @@ def si_name(instance: str, name: str) -> tuple[str, bool]:
     Parameters
     ----------
     instance : str
-        plant, motor or controller.
+        plant, motor, controller or sensors.
     name : str
         A parameter, or ``*_deg`` for an angle.
 
@@ -117,7 +117,7 @@ def resolve_name(instance: str, name: str, value: Any) -> tuple[str, Any]:
     Parameters
     ----------
     instance : str
-        plant, motor or controller.
+        plant, motor, controller or sensors.
     name : str
         An FMU parameter, or ``*_deg`` for an angle in degrees.
     value : Any

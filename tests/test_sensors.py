@@ -169,6 +169,20 @@ def test_a_step_over_too_many_samples_is_refused():
         Sensors(SensorParams(sample_period=1e-6)).do_step(0.0, 0.100001, (0.0, 0.0, 0.0, 0.0))
 
 
+def test_a_sensor_step_over_too_many_samples_is_refused_before_any_run():
+    """The sensors' step of a setup is checked where the Supervisor's is (direct.build), so the direct
+    simulation and the batch engine refuse it alike, before running."""
+    from dataclasses import replace
+
+    from orchestrator.batch import simulate_batch
+    from orchestrator.direct import build
+
+    setup = with_sensors("fig4_04_1khz", IDEAL, 0.4).to_setup()
+    setup = replace(setup, sensors=replace(setup.sensors, sample_period=1e-6),
+                    rates=replace(setup.rates, sensors=0.2))
+    for run in (build, lambda s: simulate_batch([s])):
+        with pytest.raises(ValueError, match="spans 200000 samples of 1e-06 s"):
+            run(setup)
 
 
 def test_the_fmu_with_ideal_sensors_passes_the_state_through_bit_for_bit(load):
