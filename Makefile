@@ -54,9 +54,12 @@ references: $(STAMP)
 report: $(STAMP)
 	$(VENV)/bin/acrobike report
 
-.PHONY: bench bench-sweep
+.PHONY: bench bench-sweep bench-optimize
 bench: $(STAMP) $(FMU_STAMP)
 	$(PY) -m orchestrator.bench
 
 bench-sweep: $(STAMP) $(FMU_STAMP) $(BATCH_STAMP)
 	$(PY) -m orchestrator.bench_sweep
+
+bench-optimize: $(STAMP)
+	$(PY) -m orchestrator.bench_optimize

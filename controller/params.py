@@ -8,7 +8,8 @@ from dataclasses import dataclass, fields
 from plant.parameterset import ParameterSet
 from plant.parameterset import parameter as _p
 
-STRATEGIES = {"lqr": 1, "lai": 2, "kobayashi": 3, "pfl_pd": 4, "pfl_lqr": 5, "learned_throw": 6}
+STRATEGIES = {"lqr": 1, "lai": 2, "kobayashi": 3, "pfl_pd": 4, "pfl_lqr": 5, "learned_throw": 6,
+              "optimal_tracking": 7}
 #: The plant parameters the control laws use: the controller's model of the plant.
 PLANT_MODEL_FIELDS = ("m_b", "m_p", "r_b", "r_p", "l", "I_b", "I_p", "g", "J_rotor", "gear_ratio")
 U0_MODES = {"zero": 0, "sat": 1, "atan": 2, "tanh": 3}
@@ -30,8 +31,9 @@ class ControllerParams(ParameterSet):
     The LQR gains are computed from the controller's plant model, never pasted.
     """
 
-    strategy: str = _p("pfl_pd", "", "control law: lqr, lai, kobayashi, pfl_pd, pfl_lqr or learned_throw "
-                       "(controller.throw)", "ch. 4; docs/swingup.md")
+    strategy: str = _p("pfl_pd", "", "control law: lqr, lai, kobayashi, pfl_pd, pfl_lqr, learned_throw "
+                       "(controller.throw) or optimal_tracking (controller.tracking)",
+                       "ch. 4; docs/swingup.md; docs/optimal_swingup.md")
     sample_period: float = _p(1e-3, "s", "controller sample period", "issue: 1 kHz control", (1e-7, 1.0))
     limit_torque: bool = _p(False, "", "clip the output torque to ±tau_max", "thesis: no limit")
     tau_max: float = _p(100.0, "N.m", "torque limit on the output, used with limit_torque", "our choice", (1e-3, 1e6))
@@ -105,6 +107,13 @@ class ControllerParams(ParameterSet):
                                   "docs/swingup.md")
     id_prior: float = _p(0.15, "", "learned throw: relative standard deviation of the model's constants, the "
                          "prior of the identification", "our choice: the ±10 % spread", (1e-6, 10.0))
+    # optimal tracking, controller.tracking
+    track_q: float = _p(100.0, "", "optimal tracking: weight of the angle errors in the time-varying LQR's Q",
+                        "docs/optimal_swingup.md", (1e-9, 1e9))
+    track_q_rate: float = _p(1.0, "", "optimal tracking: weight of the rate errors in Q", "docs/optimal_swingup.md",
+                             (1e-9, 1e9))
+    track_r: float = _p(0.01, "", "optimal tracking: weight of the torque in the time-varying LQR",
+                        "docs/optimal_swingup.md", (1e-9, 1e9))
 
     KIND = "controller"
 

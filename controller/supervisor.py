@@ -13,6 +13,8 @@ from .params import ControllerParams
 from .sampling import check_step, sample_instants
 from .throw import STATE_LENGTH as THROW_STATE_LENGTH
 from .throw import LearnedThrow
+from .tracking import STATE_LENGTH as TRACKING_STATE_LENGTH
+from .tracking import OptimalTracking
 
 #: Controller modes, the ``mode`` output. Law 1 is the strategy's swing-up law
 #: (Lai's V1, Kobayashi's energy law, or the PFL PD), law 2 is Lai's V2.
@@ -37,7 +39,9 @@ class Supervisor:
     |θb| ≤ roa_b and |θp| ≤ roa_p, and stays engaged while |θb| ≤ β1 and |θp| ≤ β2
     (angles wrapped to (−π, π]); with ``balance`` off it never engages. Strategy ``lqr`` and
     ``pfl_lqr`` balance all the time. Strategy ``learned_throw`` is ``controller.throw.LearnedThrow``,
-    which catches with its own LQR on the approach curve and identifies the plant as it goes.
+    which catches with its own LQR on the approach curve and identifies the plant as it goes. Strategy
+    ``optimal_tracking`` is ``controller.tracking.OptimalTracking``: the shipped optimal swing-up flown by a
+    time-varying LQR, then this LQR.
 
     The LQR gains are designed from the model (scipy's Riccati solvers, designs cached per
     process), continuous or, with ``lqr_discrete``, for the loop sampled at ``sample_period``,
@@ -48,9 +52,12 @@ class Supervisor:
     params : ControllerParams
     model_params : PlantParams
         The controller's model of the plant (gains, energy, PFL torque are computed from it).
+    trajectory : controller.tracking.Trajectory, optional
+        The plan ``optimal_tracking`` flies; the shipped one by default.
     """
 
-    def __init__(self, params: ControllerParams | None = None, model_params: PlantParams | None = None) -> None:
+    def __init__(self, params: ControllerParams | None = None, model_params: PlantParams | None = None,
+                 trajectory=None) -> None:
         self.params = params if params is not None else ControllerParams()
         self.model = Acrobot(model_params if model_params is not None else PlantParams())
         c = self.params
@@ -59,6 +66,8 @@ class Supervisor:
         self.K = c.K if c.K is not None else _designed(p, "upright", c.lqr_q, c.lqr_r, period)
         self.K_pfl = c.K_pfl if c.K_pfl is not None else _designed(p, "pfl", c.pfl_lqr_q, c.pfl_lqr_r, period)
         self.throw = LearnedThrow(c, self.model) if c.strategy == "learned_throw" else None
+        self.tracking = (OptimalTracking(c, self.model, self.K, trajectory) if c.strategy == "optimal_tracking"
+                         else None)
         self.reset()
 
     def reset(self) -> None:
@@ -71,6 +80,8 @@ class Supervisor:
         self._n_next = 0
         if self.throw is not None:
             self.throw.reset()
+        if self.tracking is not None:
+            self.tracking.reset()
 
     # ----- sampling -----------------------------------------------------------------
     def do_step(self, t: float, h: float, x) -> float:
@@ -125,8 +136,8 @@ class Supervisor:
             mode, tau = MODE_BALANCE, laws.state_feedback(self.K, x)
         elif s == "pfl_lqr":
             mode, tau = MODE_BALANCE, laws.pfl_lqr_law(self.model, self.K_pfl, x, c.pfl_inertia)
-        elif s == "learned_throw":
-            balancing, tau = self.throw.sample(t, x)
+        elif s in ("learned_throw", "optimal_tracking"):
+            balancing, tau = (self.throw if self.throw is not None else self.tracking).sample(t, x)
             mode = MODE_BALANCE if balancing else MODE_SWING_UP_1
             self.lqr_engaged = balancing
         else:
@@ -165,16 +176,20 @@ class Supervisor:
     # ----- state save/restore -------------------------------------------------------
     def get_state(self) -> tuple:
         """The numbers that, with the parameters, make the future: τ_ref, mode, engaged, first LQR time,
-        next sample, then the learned throw's (``LearnedThrow.get_state``) for that strategy."""
+        next sample, then the learned throw's (``LearnedThrow.get_state``) or the tracker's
+        (``OptimalTracking.get_state``) for those strategies."""
         own = (self.tau_ref, self.mode, self.lqr_engaged, self.lqr_first_time, self._n_next)
-        return own + (self.throw.get_state() if self.throw is not None else ())
+        law = self.throw if self.throw is not None else self.tracking
+        return own + (law.get_state() if law is not None else ())
 
     def set_state(self, state: tuple) -> None:
         """Restore ``get_state``'s numbers; ValueError if their count does not fit the strategy."""
-        expected = 5 + (THROW_STATE_LENGTH if self.throw is not None else 0)
+        law = self.throw if self.throw is not None else self.tracking
+        extra = THROW_STATE_LENGTH if self.throw is not None else TRACKING_STATE_LENGTH if law is not None else 0
+        expected = 5 + extra
         if len(state) != expected:
             raise ValueError(f"a {self.params.strategy} supervisor state has {expected} numbers, got {len(state)}")
-        if self.throw is not None:
-            self.throw.set_state(state[5:])
+        if law is not None:
+            law.set_state(state[5:])
         self.tau_ref, self.mode, self.lqr_engaged, self.lqr_first_time, self._n_next = (
             float(state[0]), int(state[1]), bool(state[2]), float(state[3]), int(state[4]))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import sys
 from pathlib import Path
@@ -212,6 +213,45 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _cmd_optimize(args) -> int:
+    from controller.optimal import rocking_phases
+
+    from .optimize import optimize, write
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    if args.set:
+        scenario = scenario.with_set(args.set)
+    if args.phases and args.cycles:
+        raise UsageError("give --phases or --cycles, not both")
+    if args.cycles is not None and args.cycles < 1:
+        raise UsageError(f"--cycles must be at least 1, got {args.cycles}")
+    if args.guesses < 1:
+        raise UsageError(f"--guesses must be at least 1, got {args.guesses}")
+    phases = (tuple(p.strip() for p in args.phases.split(",")) if args.phases
+              else rocking_phases(args.cycles or 1))
+    summary, solution, runs = optimize(
+        scenario, guesses=args.guesses, check=not args.no_check, phases=phases, goal=args.goal,
+        objective=args.objective, limit_model=args.limit_model, current_limit=not args.no_current_limit,
+        nodes=args.nodes, max_duration=args.max_duration, theta_p_margin=math.radians(args.theta_p_margin_deg),
+        drive_margin=args.drive_margin)
+    paths = write(Path(args.out), summary, solution, runs)
+    what = ("swings up" if summary["goal"] == "upright" else "reaches") if summary["feasible"] else "no solution"
+    line = (f"{what}: {summary['solver_status']}, {summary['duration']:.3f} s, closest |θb| "
+            f"{summary['closest_theta_b_deg']:.2f}°, peak {summary['peak_i_a']:.1f} A, {summary['peak_v_a']:.1f} V, "
+            f"{summary['peak_tau']:.1f} N m")
+    if "bound" in summary:
+        b = summary["bound"]
+        line += (f"; momentum bound: {b['L_available']:.2f} of {b['L_needed']:.2f} N m s needed"
+                 f" ({'not excluded' if b['possible'] else 'impossible'})")
+    print(line)
+    for name, c in summary.get("checks", {}).items():
+        extra = f", balanced {c['balanced']}" if "balanced" in c else ""
+        print(f"  {name}: max |Δθb| {c['max_dtheta_b_deg']:.3f}°, |Δθp| {c['max_dtheta_p_deg']:.3f}°{extra}")
+    print("wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
 def _cmd_report(args) -> int:
     from .report import REPORT, write
 
@@ -293,7 +333,35 @@ def build_parser() -> argparse.ArgumentParser:
                             "disturbance.magnitude, .start, .duration)")
         p.add_argument("--engine", choices=("batch", "scalar"), default="batch",
                        help="batch: compiled, many runs per task (default); scalar: simulate_direct, one at a time; "
-                            "the same numbers. Strategies the batch engine lacks (learned_throw) run on scalar")
+                            "the same numbers. Strategies the batch engine lacks (learned_throw, optimal_tracking) "
+                            "run on scalar")
+    p = sub.add_parser("optimize", help="solve the swing-up from the scenario's start as an optimal-control "
+                                        "problem on its drive (CasADi, IPOPT) and re-simulate the plan",
+                       description="Writes DIR/optimize.json, DIR/trajectory.csv and DIR/trajectory.png; "
+                                   "docs/optimal_swingup.md.")
+    p.add_argument("scenario")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="as for run")
+    p.add_argument("--phases", metavar="P,P,...", help="the phase sequence: rest, flight, rest+ or rest- (a rest on "
+                                                       "the +30° or −30° stop), e.g. rest,flight,rest,flight")
+    p.add_argument("--cycles", type=int, metavar="N", help="N rest-flight pairs on the start's stop (default 1)")
+    p.add_argument("--goal", choices=("upright", "reach"), default="upright",
+                   help="upright: end at rest upright; reach: end the last flight as close to upright as possible")
+    p.add_argument("--objective", choices=("time", "energy"), default="time",
+                   help="with --goal upright: minimum time, or minimum electrical energy ∫ v_a·i_a dt")
+    p.add_argument("--limit-model", choices=("contact", "thesis"), default="contact",
+                   help="the stops' law in the problem (default contact); the plan is re-simulated on both")
+    p.add_argument("--no-current-limit", action="store_true",
+                   help="drop |i_a| <= I_max: only the voltage bounds the current (any converter, diodes included)")
+    p.add_argument("--guesses", type=int, default=3, help="initial guesses (default 3)")
+    p.add_argument("--nodes", type=int, default=40, help="intervals per phase (default 40)")
+    p.add_argument("--max-duration", type=float, default=10.0, help="the longest swing-up, s (default 10)")
+    p.add_argument("--theta-p-margin-deg", type=float, default=0.0,
+                   help="in flight, keep the pendulum this far from its stop [deg] (default 0)")
+    p.add_argument("--drive-margin", type=float, default=1.0, metavar="SHARE",
+                   help="plan on this share of V_batt and I_max, leaving the rest to the tracking (default 1)")
+    p.add_argument("--no-check", action="store_true", help="skip the re-simulations")
+    p.add_argument("--out", default="results/optimize", help="output folder (default: results/optimize)")
+    p.set_defaults(func=_cmd_optimize)
     p = sub.add_parser("report", help="run every claim and scenario and write docs/reproduction.md")
     p.add_argument("--out", help="the report's path (default: docs/reproduction.md; plots beside it in figures/)")
     p.add_argument("--workers", type=int, help="worker processes (default: one per core)")

@@ -282,8 +282,9 @@ def _claims_table(section: str) -> str:
 
 
 # ----- scenarios ---------------------------------------------------------------------------------
-#: Scenarios of designs beyond the thesis, reported in docs/swingup.md and docs/sensors.md rather than here.
-BEYOND_THESIS = ("swingup", "swingup_motor", "default_sensors")
+#: Scenarios of designs beyond the thesis, reported in docs/swingup.md, docs/optimal_swingup.md and docs/sensors.md
+#: rather than here.
+BEYOND_THESIS = ("swingup", "swingup_motor", "swingup_optimal", "default_sensors")
 
 
 def _thesis_scenario_names() -> list[str]:

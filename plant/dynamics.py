@@ -9,10 +9,23 @@ disturbance torque τd on the bicycle's ground joint (Eq. 4.34). Generalised for
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from .params import PlantParams
+
+
+class AcrobotConstants(NamedTuple):
+    """The constants of Eq. 3.9c and 3.11: M(θ) = [[m11_0 + 2h·cosθp, m12_0 + h·cosθp], [·, m22]],
+    G(θ) = [−gb·sinθb − gp·sin(θb+θp), −gp·sin(θb+θp)]. [kg m², N m]"""
+
+    m11_0: float
+    m12_0: float
+    m22: float
+    h: float
+    gb: float
+    gp: float
 
 
 class Acrobot:
@@ -35,6 +48,11 @@ class Acrobot:
         self._h = p.m_p * p.r_p * p.l
         self._gb = (p.m_b * p.r_b + p.m_p * p.l) * p.g
         self._gp = p.m_p * p.r_p * p.g
+
+    @property
+    def constants(self) -> AcrobotConstants:
+        """The model's constants (Eq. 3.9c, 3.11), for the forms of the equations that cannot call it."""
+        return AcrobotConstants(self._m11_0, self._m12_0, self._m22, self._h, self._gb, self._gp)
 
     # ----- matrix form, Eq. 3.8-3.11 -------------------------------------------------
     def mass_matrix(self, theta_p: float) -> np.ndarray:

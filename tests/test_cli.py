@@ -82,7 +82,7 @@ BAD = [
     (("run", "fig4_24", "--set", "plant.max_substep=1e-300"), "plant.max_substep = 1e-300 s is outside its bounds"),
     (("run", "default", "--set", "motor.V_an=1e308"), "motor.V_an = 1e+308 V is outside its bounds [1.0, 1000.0]"),
     (("run", "default", "--set", "motor.T_s=1e-12"), "motor.T_s = 1e-12 s is outside its bounds"),
-    (("run", "fig4_24", "--set", "controller.strategy=2.5"), "controller.strategy must be an integer in [1, 6]"),
+    (("run", "fig4_24", "--set", "controller.strategy=2.5"), "controller.strategy must be an integer in [1, 7]"),
     (("run", "fig4_24", "--set", "controller.balance=3"), "controller.balance must be true or false"),
     (("run", "fig4_24", "--set", "controller.K_1=-900"),
      "controller.K_1 is used only with controller.design_K = false"),
@@ -90,12 +90,16 @@ BAD = [
     (("run", "fig4_24", "--direct", "--set", "controller.kp"), "instance.name=value"),
     (("run", "fig4_24", "--direct", "--stop-time", "-1"), "stop_time"),
     (("plot", "no_such.csv"), "no such file"),
+    (("optimize", "default"), "the start must rest on a stop"),
+    (("optimize", "swingup_optimal", "--phases", "rest,hop"), "unknown phase 'hop'"),
+    (("optimize", "swingup_optimal", "--cycles", "0"), "--cycles must be at least 1"),
+    (("optimize", "swingup_optimal", "--drive-margin", "1.5"), "the drive margin is a share in (0, 1]"),
 ]
 
 
 @pytest.mark.parametrize("args, message", BAD)
 def test_user_mistakes_give_one_line_and_exit_code_2(args, message, tmp_path):
-    result = acrobike(*args, "--out", str(tmp_path)) if args[0] == "run" else acrobike(*args)
+    result = acrobike(*args, "--out", str(tmp_path)) if args[0] in ("run", "optimize") else acrobike(*args)
     assert result.returncode == 2, (result.stdout, result.stderr)
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0] and "Traceback" not in result.stderr
@@ -209,3 +213,25 @@ def test_a_reader_that_goes_away_gives_no_traceback():
     err = child.stderr.read()
     assert child.wait(timeout=60) == 141
     assert "Traceback" not in err and "BrokenPipe" not in err, err
+
+
+def test_optimize_writes_the_best_throw_of_the_thesis_drive(tmp_path):
+    """`acrobike optimize`: the thesis drive's best throw from (30°, 110°), its JSON, CSV and plot."""
+    import json
+
+    result = acrobike("optimize", "default", "--set", "plant.theta_b0_deg=30", "--set", "plant.theta_p0_deg=110",
+                      "--goal", "reach", "--guesses", "1", "--out", str(tmp_path))
+    assert result.returncode == 0, result.stderr
+    assert "momentum bound: 6.27 of 7.31 N m s needed (impossible)" in result.stdout
+    summary = json.loads((tmp_path / "optimize.json").read_text())
+    assert summary["feasible"] and summary["solver_status"] == "Solve_Succeeded"
+    assert summary["final_theta_b_deg"] == pytest.approx(29.02, abs=0.05)
+    assert (summary["V_batt"], summary["I_max"], summary["R"]) == (24.0, pytest.approx(14.7), 72.0)
+    assert summary["rotor_in_plant"]
+    for name in ("open_loop_contact", "open_loop_thesis"):
+        assert summary["checks"][name]["max_dtheta_b_deg"] < 0.2, name
+        assert summary["checks"][name]["closest_theta_b_deg"] == pytest.approx(29.0, abs=0.2), name
+    rows = np.genfromtxt(tmp_path / "trajectory.csv", delimiter=",", names=True)
+    assert rows.dtype.names == ("time", "theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau", "i_a", "v_a")
+    assert rows["theta_b_deg"][0] == pytest.approx(30.0) and np.abs(rows["i_a"]).max() <= 14.7 + 1e-5
+    assert (tmp_path / "trajectory.png").stat().st_size > 10_000

@@ -79,8 +79,9 @@ def test_supervisor_bit_identical(load, strategy):
         assert fmu.get("tau_ref", "mode") == (expected, ref.mode), t
         modes.add(ref.mode)
     # lqr and pfl_lqr balance throughout; learned_throw starts in Eq. 4.18's region here and holds on
-    # (its throws are checked through the FMU by the swingup scenarios)
-    assert len(modes) >= (1 if strategy in ("lqr", "pfl_lqr", "learned_throw") else 2)
+    # (its throws are checked through the FMU by the swingup scenarios); optimal_tracking tracks its plan
+    # for the whole 0.5 s (its hand-over is checked by the swingup_optimal scenario)
+    assert len(modes) >= (1 if strategy in ("lqr", "pfl_lqr", "learned_throw", "optimal_tracking") else 2)
 
 
 @pytest.mark.parametrize("divisor", [2, 5])

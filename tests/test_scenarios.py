@@ -23,10 +23,10 @@ from orchestrator.report import changed
 from orchestrator.run import simulate
 from orchestrator.scenario import load_scenario, scenario_names
 
-#: Scenarios that run in full through the FMUs in `make test`: the six strategies, with and without
-#: the thesis's limits, the push (the motor system: `default` below, for 2 s, and in tests/test_libcosim_ssp.py).
+#: Scenarios that run in full through the FMUs in `make test`: the seven strategies, the three limit models,
+#: the push (the motor system: `default` below, for 2 s, `swingup_optimal`, and in tests/test_libcosim_ssp.py).
 FMU_FULL = ("fig4_04_1khz", "fig4_07_1khz", "fig4_18b_1khz", "fig4_23_1khz", "fig4_24_1khz", "fig4_30_1khz",
-            "swingup")
+            "swingup", "swingup_optimal")
 #: Scenarios run for 2 s both ways and held to 1e-9.
 AGREE_1E_9 = ("default", "fig4_24_1khz", "fig4_30")
 #: The others run through the FMUs for this many base steps at most, in whole output intervals, at most 0.5 s.
@@ -73,7 +73,7 @@ def test_co_simulation_in_full_matches_reference_outcome_and_numbers(name, fmu_d
 
 def test_the_fmus_run_in_full_cover_strategies_limits_systems_and_the_push():
     scenarios = [load_scenario(n) for n in FMU_FULL]
-    assert {s.params["controller"]["strategy"] for s in scenarios} == set(range(1, 7))
+    assert {s.params["controller"]["strategy"] for s in scenarios} == set(range(1, 8))
     used = {load_scenario(n).params["plant"]["limit_model"] for n in scenario_names()}
     assert {s.params["plant"]["limit_model"] for s in scenarios} == used
     assert any(s.disturbance.duration > 0 for s in scenarios)
