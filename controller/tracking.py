@@ -26,12 +26,17 @@ from typing import NamedTuple
 
 import numpy as np
 
-from plant import Acrobot, PlantParams, linearize_upright
+from plant import Acrobot, PlantParams, linearize_upright, numerical_jacobian
 
 from . import optimal_trajectory
 from .params import ControllerParams
 
+#: The tracker's phases: flying the plan, balancing after it.
 TRACK, BALANCE = 0, 1
+#: RK4 steps of the reference per controller sample.
+REFERENCE_SUBSTEPS = 4
+#: The numbers of ``OptimalTracking.get_state``.
+STATE_LENGTH = 3
 
 
 class Trajectory(NamedTuple):
@@ -57,9 +62,6 @@ def shipped_trajectory() -> Trajectory:
     m = optimal_trajectory
     return Trajectory(tuple(m.T), tuple(tuple(r) for r in m.X), tuple(m.U), tuple(m.REST), m.T_END,
                       m.TORQUE_CONSTANT, m.FRICTION)
-#: RK4 steps of the reference per controller sample.
-REFERENCE_SUBSTEPS = 4
-STATE_LENGTH = 3
 
 
 def _rest_derivative(model: Acrobot, x, tau: float):
@@ -146,7 +148,8 @@ def reference(trajectory: Trajectory, model_params: PlantParams, sample_period: 
     P = solve_discrete_are(A_d, B_d, Q, np.array([[r]]))
     K = np.zeros((n, 4))
     for k in range(n - 1, -1, -1):
-        A, B = _jacobian(model, bool(rest[k]), friction, x_ref[k], tau_ff[k])
+        A, B = numerical_jacobian(functools.partial(_derivative, model, bool(rest[k]), friction), x_ref[k],
+                                  tau_ff[k])
         A_d, B_d = _discrete(A, B, T)
         S = r + (B_d.T @ P @ B_d)[0, 0]
         K[k] = (B_d.T @ P @ A_d)[0] / S
@@ -155,19 +158,8 @@ def reference(trajectory: Trajectory, model_params: PlantParams, sample_period: 
     return x_ref, tau_ff, K
 
 
-def _jacobian(model, rest, friction, x, tau, eps=1e-6):
-    A = np.zeros((4, 4))
-    for j in range(4):
-        dx = np.zeros(4)
-        dx[j] = eps
-        A[:, j] = (np.array(_derivative(model, rest, friction, x + dx, tau))
-                   - np.array(_derivative(model, rest, friction, x - dx, tau))) / (2 * eps)
-    B = ((np.array(_derivative(model, rest, friction, x, tau + eps))
-          - np.array(_derivative(model, rest, friction, x, tau - eps))) / (2 * eps)).reshape(4, 1)
-    return A, B
-
-
 def _discrete(A, B, T):
+    """The one-sample map of ẋ = Ax + Bu with u held, to second order in T."""
     AT = A * T
     A_d = np.eye(4) + AT + 0.5 * AT @ AT
     B_d = (np.eye(4) * T + 0.5 * A * T * T) @ B
