@@ -80,7 +80,7 @@ N_CONSTANTS = 6
 
 def constants(model: Acrobot) -> tuple[float, ...]:
     """π = (m11_0, m12_0, m22, h, g_b, g_p) of Eq. 3.9c and 3.11, as ``Acrobot`` computes them. [kg m², N m]"""
-    return (model._m11_0, model._m12_0, model._m22, model._h, model._gb, model._gp)
+    return tuple(model.constants)
 
 
 def mass_terms(pi, theta_p: float) -> tuple[float, float, float]:

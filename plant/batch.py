@@ -36,8 +36,7 @@ inline = numba.njit(error_model="numpy", nogil=True, inline="always")
 
 def constants(model: Acrobot, theta_b_lim: float, theta_p_lim: float) -> np.ndarray:
     """The constants vector of a model and its limits (the values ``Acrobot`` computes once)."""
-    return np.array([model._m11_0, model._m12_0, model._m22, model._h, model._gb, model._gp,
-                     theta_b_lim, theta_p_lim])
+    return np.array([*model.constants, theta_b_lim, theta_p_lim])
 
 
 def plant_constants(plant: BicyclePlant) -> np.ndarray:
