@@ -11,9 +11,7 @@ from . import laws
 from .lqr import pfl_lqr, upright_lqr
 from .params import ControllerParams
 from .sampling import check_step, sample_instants
-from .throw import STATE_LENGTH as THROW_STATE_LENGTH
 from .throw import LearnedThrow
-from .tracking import STATE_LENGTH as TRACKING_STATE_LENGTH
 from .tracking import OptimalTracking
 
 #: Controller modes, the ``mode`` output. Law 1 is the strategy's swing-up law
@@ -68,6 +66,8 @@ class Supervisor:
         self.throw = LearnedThrow(c, self.model) if c.strategy == "learned_throw" else None
         self.tracking = (OptimalTracking(c, self.model, self.K, trajectory) if c.strategy == "optimal_tracking"
                          else None)
+        #: the strategy's own stateful law (LearnedThrow or OptimalTracking), None for the others
+        self.law = self.throw if self.throw is not None else self.tracking
         self.reset()
 
     def reset(self) -> None:
@@ -78,10 +78,8 @@ class Supervisor:
         self.lqr_engaged = False
         self.lqr_first_time = math.nan
         self._n_next = 0
-        if self.throw is not None:
-            self.throw.reset()
-        if self.tracking is not None:
-            self.tracking.reset()
+        if self.law is not None:
+            self.law.reset()
 
     # ----- sampling -----------------------------------------------------------------
     def do_step(self, t: float, h: float, x) -> float:
@@ -137,7 +135,7 @@ class Supervisor:
         elif s == "pfl_lqr":
             mode, tau = MODE_BALANCE, laws.pfl_lqr_law(self.model, self.K_pfl, x, c.pfl_inertia)
         elif s in ("learned_throw", "optimal_tracking"):
-            balancing, tau = (self.throw if self.throw is not None else self.tracking).sample(t, x)
+            balancing, tau = self.law.sample(t, x)
             mode = MODE_BALANCE if balancing else MODE_SWING_UP_1
             self.lqr_engaged = balancing
         else:
@@ -179,17 +177,14 @@ class Supervisor:
         next sample, then the learned throw's (``LearnedThrow.get_state``) or the tracker's
         (``OptimalTracking.get_state``) for those strategies."""
         own = (self.tau_ref, self.mode, self.lqr_engaged, self.lqr_first_time, self._n_next)
-        law = self.throw if self.throw is not None else self.tracking
-        return own + (law.get_state() if law is not None else ())
+        return own + (self.law.get_state() if self.law is not None else ())
 
     def set_state(self, state: tuple) -> None:
         """Restore ``get_state``'s numbers; ValueError if their count does not fit the strategy."""
-        law = self.throw if self.throw is not None else self.tracking
-        extra = THROW_STATE_LENGTH if self.throw is not None else TRACKING_STATE_LENGTH if law is not None else 0
-        expected = 5 + extra
+        expected = 5 + (len(self.law.get_state()) if self.law is not None else 0)
         if len(state) != expected:
             raise ValueError(f"a {self.params.strategy} supervisor state has {expected} numbers, got {len(state)}")
-        if law is not None:
-            law.set_state(state[5:])
+        if self.law is not None:
+            self.law.set_state(state[5:])
         self.tau_ref, self.mode, self.lqr_engaged, self.lqr_first_time, self._n_next = (
             float(state[0]), int(state[1]), bool(state[2]), float(state[3]), int(state[4]))
