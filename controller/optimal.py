@@ -344,7 +344,6 @@ def initial_guesses(problem: SwingupProblem, count: int, seed: int = 0) -> list[
         scale = 1.0 if g == 0 else rng.uniform(0.5, 1.6)
         phases = []
         theta_b, theta_p = problem.theta_b0, problem.theta_p0
-        side = sides[0]
         for k, p in enumerate(problem.phases):
             n = problem.nodes
             s = np.linspace(0.0, 1.0, n + 1)

@@ -89,31 +89,26 @@ def _rk4(f, x, h: float, n: int) -> tuple[float, ...]:
 
 
 @functools.lru_cache(maxsize=16)
-def reference(trajectory: Trajectory, model_params: PlantParams, sample_period: float, q: float, q_rate: float,
-              r: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(x*, τ_ff, K): a trajectory at the instants n·T and its time-varying LQR gains.
+def sampled_plan(trajectory: Trajectory, model_params: PlantParams,
+                 sample_period: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(x*, τ_ff, rest): a trajectory at the instants n·T, RK4 from each node with its control.
 
     Parameters
     ----------
     trajectory : Trajectory
     model_params : PlantParams
-        The controller's model.
+        The model it is sampled on.
     sample_period : float
         T [s].
-    q, q_rate : float
-        Weights of the angles [1/rad²] and of the rates [s²/rad²] in Q.
-    r : float
-        Weight of the torque [1/(N m)²].
 
     Returns
     -------
     x_ref : ndarray, shape (n, 4)
     tau_ff : ndarray, shape (n,)
         R·φm·i_a*, the torque reference the drive turns into i_a* [N m].
-    K : ndarray, shape (n, 4)
+    rest : ndarray of bool, shape (n,)
+        Whether the frame rests on its stop at the sample.
     """
-    from scipy.linalg import solve_discrete_are
-
     model = Acrobot(model_params)
     t_nodes = np.asarray(trajectory.t)
     x_nodes = np.asarray(trajectory.x)
@@ -140,6 +135,39 @@ def reference(trajectory: Trajectory, model_params: PlantParams, sample_period: 
         x_ref[k] = x
         tau_ff[k] = tau_j
         rest[k] = bool(rest_nodes[j])
+    return x_ref, tau_ff, rest
+
+
+@functools.lru_cache(maxsize=16)
+def reference(trajectory: Trajectory, model_params: PlantParams, sample_period: float, q: float, q_rate: float,
+              r: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(x*, τ_ff, K): a trajectory at the instants n·T (``sampled_plan``) and its time-varying LQR gains.
+
+    Parameters
+    ----------
+    trajectory : Trajectory
+    model_params : PlantParams
+        The controller's model.
+    sample_period : float
+        T [s].
+    q, q_rate : float
+        Weights of the angles [1/rad²] and of the rates [s²/rad²] in Q.
+    r : float
+        Weight of the torque [1/(N m)²].
+
+    Returns
+    -------
+    x_ref : ndarray, shape (n, 4)
+    tau_ff : ndarray, shape (n,)
+        R·φm·i_a*, the torque reference the drive turns into i_a* [N m].
+    K : ndarray, shape (n, 4)
+    """
+    from scipy.linalg import solve_discrete_are
+
+    model = Acrobot(model_params)
+    friction, T = trajectory.friction, sample_period
+    x_ref, tau_ff, rest = sampled_plan(trajectory, model_params, sample_period)
+    n = len(tau_ff)
     Q = np.diag([q, q, q_rate, q_rate])
     A_up, B_up = linearize_upright(model)
     A_up = A_up.copy()

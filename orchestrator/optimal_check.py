@@ -18,7 +18,7 @@ import numpy as np
 from controller import Supervisor
 from controller.optimal import DriveLimits, SwingupProblem, SwingupSolution
 from controller.supervisor import MODE_SWING_UP_1
-from controller.tracking import Trajectory, reference
+from controller.tracking import Trajectory, sampled_plan
 from plant import PlantParams, Pulse
 
 from .direct import build, run_blocks
@@ -105,16 +105,13 @@ def resimulate(scenario: Scenario, solution: SwingupSolution, limit_model: str, 
     ndarray
         The run's RECORD_DTYPE rows.
     """
-    sets = [f"plant.limit_model={ {'thesis': 1, 'contact': 2}[limit_model]}"]
-    if closed_loop:
-        sets.append("controller.strategy=7")
-    run = scenario.with_set(sets)
-    run.stop_time = stop_time if stop_time is not None else math.ceil(100.0 * (solution.duration + 2.0)) / 100.0
-    setup = replace(run.to_setup(), disturbance=Pulse())
+    stop = stop_time if stop_time is not None else math.ceil(100.0 * (solution.duration + 2.0)) / 100.0
+    setup = replace(scenario.to_setup(), limit_model=limit_model, stop_time=stop, disturbance=Pulse())
     blocks = build(setup)
     plan = solution.trajectory()
     if closed_loop:
-        blocks.controller = Supervisor(setup.controller, setup.controller_model or setup.plant, plan)
+        blocks.controller = Supervisor(setup.controller.with_(strategy="optimal_tracking"),
+                                       setup.controller_model or setup.plant, plan)
     else:
         blocks.controller = Replay(plan)
     return run_blocks(blocks, setup.disturbance)
@@ -123,7 +120,7 @@ def resimulate(scenario: Scenario, solution: SwingupSolution, limit_model: str, 
 def deviation(rows: np.ndarray, trajectory: Trajectory, model: PlantParams, sample_period: float = 1e-3) -> dict:
     """How far a run strays from a plan, over the plan's duration.
 
-    The plan is sampled as the tracker samples it (controller.tracking.reference: RK4 from each node
+    The plan is sampled as the tracker samples it (controller.tracking.sampled_plan: RK4 from each node
     with its control) at the run's output instants.
 
     Parameters
@@ -144,7 +141,7 @@ def deviation(rows: np.ndarray, trajectory: Trajectory, model: PlantParams, samp
         end; t_1deg, the first instant either angle is 1° off (NaN: never); closest_theta_b_deg, the run's
         smallest |θb| over the plan.
     """
-    x_ref, _, _ = reference(trajectory, model, sample_period, 1.0, 1.0, 1.0)
+    x_ref, _, _ = sampled_plan(trajectory, model, sample_period)
     n = len(x_ref)
     k = np.rint(rows["time"] / sample_period).astype(int)
     keep = k < n

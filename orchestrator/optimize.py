@@ -16,14 +16,13 @@ from pathlib import Path
 
 import numpy as np
 
-from controller.optimal import momentum_bound, solve
-from orchestrator.sweeps import evaluate
+from controller.optimal import LIMIT_MODELS, momentum_bound, solve
 
 from .optimal_check import deviation, problem_for, resimulate
 from .scenario import Scenario
+from .sweeps import evaluate
 
 CSV_COLUMNS = ("time", "theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau", "i_a", "v_a")
-LIMIT_MODELS = ("contact", "thesis")
 
 
 def optimize(scenario: Scenario, guesses: int = 3, check: bool = True, **options) -> tuple[dict, object, dict]:
