@@ -346,17 +346,20 @@ def _replan_on(assignments: tuple[str, ...]) -> dict:
 TRACKED_MARGIN = 0.9
 
 
-def exact_replan(draws: int, seed: int = 1, spread: float = 0.1, workers: int | None = None) -> list[dict]:
-    """The best a re-plan can do: each ±``spread`` plant planned and tracked on its own exact model.
+def exact_replan(draws: int, seed: int = 1, spread: float = 10.0, workers: int | None = None) -> list[dict]:
+    """The best a re-plan can do: each ±``spread`` % plant planned and tracked on its own exact model.
+
+    The plants are `acrobike sweep swingup_optimal --monte-carlo N --seed SEED` with m_b, m_p, r_b, r_p
+    and l spread (docs/optimal_swingup.md): the same draws, in the same order.
 
     Parameters
     ----------
     draws : int
-        Plants drawn (m_b, m_p, r_b, r_p, l uniformly within ±spread of Table 2.1, seeded).
+        Plants drawn.
     seed : int
         The draws' seed.
     spread : float
-        The relative spread.
+        The spread of each of the five parameters [%].
     workers : int, optional
         Dask workers.
 
@@ -365,12 +368,14 @@ def exact_replan(draws: int, seed: int = 1, spread: float = 0.1, workers: int | 
     list of dict
         Per plant: its assignments, whether a plan was found, whether the tracked flight balanced.
     """
-    from .sweeps import Cluster
+    from .scenario import load_scenario
+    from .sweeps import Cluster, monte_carlo_draws, scenario_value
 
-    rng = np.random.default_rng(seed)
-    nominal = {"m_b": 31.118, "m_p": 5.0, "r_b": 0.4, "r_p": 0.2, "l": 0.72}
-    plants = [tuple(f"plant.{k}={v * rng.uniform(1 - spread, 1 + spread)!r}" for k, v in nominal.items())
-              for _ in range(draws)]
+    scenario = load_scenario("swingup_optimal")
+    names = [f"plant.{k}" for k in ("m_b", "m_p", "r_b", "r_p", "l")]
+    centres = {n: scenario_value(scenario, n) for n in names}
+    values = monte_carlo_draws(centres, dict.fromkeys(names, spread), draws, np.random.default_rng(seed))
+    plants = [tuple(f"{n}={float(v)!r}" for n, v in zip(names, row, strict=True)) for row in values]
     with Cluster(workers=workers) as client:
         return client.gather(client.map(_replan_on, plants, pure=False))
 

@@ -357,13 +357,33 @@ def sweep(scenario: Scenario, vary: dict[str, Sequence[float]] | None = None, mo
         grid = [g + (float(v),) for g in grid for v in values]
     rng = np.random.default_rng(seed)
     centres = {name: scenario_value(scenario, name) for name in spread}
-    rows = []
-    for g in grid:
-        for _ in range(max(1, monte_carlo)):
-            drawn = tuple(centres[n] * (1.0 + spread[n] / 100.0 * rng.uniform(-1.0, 1.0)) for n in spread)
-            rows.append(g + drawn)
+    rows = [g + drawn for g in grid for drawn in monte_carlo_draws(centres, spread, max(1, monte_carlo), rng)]
     points = [tuple(f"{n}={float(v)!r}" for n, v in zip(names, row, strict=True)) for row in rows]
     return _table(names, rows, run_points(scenario, points, **run))
+
+
+def monte_carlo_draws(centres: dict[str, float], spread: dict[str, float], count: int,
+                      rng: np.random.Generator) -> list[tuple[float, ...]]:
+    """``count`` draws, each name uniformly within ±spread percent of its centre, in ``spread``'s order.
+
+    Parameters
+    ----------
+    centres : dict
+        ``--set`` name → the scenario's value.
+    spread : dict
+        ``--set`` name → percent.
+    count : int
+        Draws.
+    rng : numpy.random.Generator
+        The seeded generator; ``sweep`` draws every grid point's from one.
+
+    Returns
+    -------
+    list of tuple
+        One tuple of values per draw.
+    """
+    return [tuple(centres[n] * (1.0 + spread[n] / 100.0 * rng.uniform(-1.0, 1.0)) for n in spread)
+            for _ in range(count)]
 
 
 def parse_assignment_range(text: str) -> tuple[str, np.ndarray]:
