@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+from plant.kernel import kernel
 from plant.tolerances import RATIO_TOL
 
 #: The plant's state as sampled blocks take it.
@@ -23,6 +24,12 @@ def check_step(h: float, period: float) -> None:
     """ValueError if a first step of h [s], from t = 0, would span more than MAX_SAMPLES_PER_STEP samples
     of ``period`` [s]: what ``sample_instants`` would refuse, checked before a run."""
     check_samples(h, math.ceil(h / period - RATIO_TOL), period)
+
+
+@kernel
+def sample_range(period, t, h, n_next):
+    """(the first index n ≥ n_next with n·period ≥ t, the first at or after t + h): the samples of a step."""
+    return max(n_next, math.ceil(t / period - RATIO_TOL)), math.ceil((t + h) / period - RATIO_TOL)
 
 
 def sample_instants(t: float, h: float, period: float, n_next: int, x) -> range:
@@ -50,6 +57,6 @@ def sample_instants(t: float, h: float, period: float, n_next: int, x) -> range:
     for name, v in zip(STATE_NAMES, x, strict=True):
         if not math.isfinite(v):
             raise ValueError(f"input {name} must be finite, got {v!r}")
-    instants = range(max(n_next, math.ceil(t / period - RATIO_TOL)), math.ceil((t + h) / period - RATIO_TOL))
+    instants = range(*sample_range(period, t, h, n_next))
     check_samples(h, len(instants), period)
     return instants

@@ -24,7 +24,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
+import numpy as np
+
+from plant.kernel import kernel
 from plant.parameterset import ParameterSet
 from plant.parameterset import parameter as _p
 
@@ -32,6 +36,7 @@ from .sampling import check_step, sample_instants
 
 #: The rate estimators and their Integer codes in Sensors.fmu.
 RATE_ESTIMATORS = {"true": 0, "difference": 1, "gyro": 2, "gyro_filtered": 3}
+RATES_TRUE, RATES_GYRO, RATES_GYRO_FILTERED = (RATE_ESTIMATORS[k] for k in ("true", "gyro", "gyro_filtered"))
 #: Noise channels (the c of a draw).
 POT, IMU, DRIFT, GYRO = range(4)
 _MASK = (1 << 64) - 1
@@ -85,34 +90,90 @@ class SensorParams(ParameterSet):
                 and self.rate_estimator == "true" and self.delay == 0)
 
 
-def _splitmix64(z: int) -> int:
+class SensorConstants(NamedTuple):
+    """The sensors' numbers as the kernels read them (``SensorParams``, the estimator as its code)."""
+
+    sample_period: float
+    pot_resolution: float
+    pot_noise: float
+    imu_noise: float
+    imu_bias: float
+    imu_drift: float
+    gyro_noise: float
+    rate_estimator: float
+    filter_coefficient: float
+    """a = e^(−T/T_f), Eq. 3.37's low-pass over one held sample (0 without a filter)"""
+    delay: float
+    seed: float
+    passes_through: float
+
+
+@kernel
+def splitmix64(z):
+    """The splitmix64 mix of a 64-bit unsigned integer (Python ints, wrapped by the masks; the batch engine
+    compiles its unsigned 64-bit form, orchestrator.engine)."""
     z = (z + 0x9E3779B97F4A7C15) & _MASK
     z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK
     z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK
     return z ^ (z >> 31)
 
 
-def gaussian(seed: int, n: int, channel: int) -> float:
-    """The standard normal draw of ``channel`` at sample ``n`` for ``seed`` (splitmix64, Box–Muller).
-
-    Parameters
-    ----------
-    seed : int
-        The seed, 0 … 2³¹ − 1.
-    n : int
-        The sample index, ≥ 0.
-    channel : int
-        POT, IMU, DRIFT or GYRO.
-
-    Returns
-    -------
-    float
-        A draw of N(0, 1); the same arguments give the same number.
-    """
-    key = _splitmix64(_splitmix64(seed) ^ ((n << 2) | channel))
+@kernel
+def gaussian(seed, n, channel):
+    """The standard normal draw of ``channel`` at sample ``n`` for ``seed`` (splitmix64, Box–Muller): a
+    function of its arguments alone. seed 0 … 2³¹ − 1, n ≥ 0, channel POT, IMU, DRIFT or GYRO."""
+    key = splitmix64(splitmix64(seed) ^ ((n << 2) | channel))
     u1 = ((key >> 11) + 1) / 2.0**53          # (0, 1]
-    u2 = (_splitmix64(key) >> 11) / 2.0**53   # [0, 1)
+    u2 = (splitmix64(key) >> 11) / 2.0**53   # [0, 1)
     return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+@kernel
+def initial_state(S):
+    """The state before the first sample: (outputs, bias, last measured angles, filtered rates, samples taken)."""
+    return (0.0, 0.0, 0.0, 0.0), S.imu_bias, (math.nan, math.nan), (0.0, 0.0), 0
+
+
+@kernel
+def measure(S, n, x, state, ring):
+    """The sample n (t = n·T) of the plant's state x: the new state, whose outputs are the measurement of
+    ``delay`` samples before (the first until then). ``ring`` (delay + 1 rows of 4) holds the delayed
+    measurements."""
+    outputs, bias, last, filtered, taken = state
+    if S.passes_through:
+        return (x[0], x[1], x[2], x[3]), bias, last, filtered, taken + 1
+    seed = int(S.seed)
+    theta_p = x[1] if S.pot_noise == 0.0 else x[1] + S.pot_noise * gaussian(seed, n, POT)
+    if S.pot_resolution > 0.0:
+        theta_p = S.pot_resolution * round(theta_p / S.pot_resolution)
+    if n > 0 and S.imu_drift > 0.0:
+        bias += S.imu_drift * math.sqrt(S.sample_period) * gaussian(seed, n, DRIFT)
+    theta_b = x[0] + bias
+    if S.imu_noise > 0.0:
+        theta_b += S.imu_noise * gaussian(seed, n, IMU)
+    if S.rate_estimator == RATES_TRUE:
+        rate_b, rate_p = x[2], x[3]
+    else:     # Eq. 3.36-3.37 on the measured angles; the gyro's θ̇b for gyro, filtered for gyro_filtered
+        prev_b, prev_p = last if n > 0 and math.isfinite(last[0]) else (theta_b, theta_p)
+        raw_b, raw_p = (theta_b - prev_b) / S.sample_period, (theta_p - prev_p) / S.sample_period
+        gyro = 0.0
+        if S.rate_estimator == RATES_GYRO or S.rate_estimator == RATES_GYRO_FILTERED:
+            gyro = x[2] + (S.gyro_noise * gaussian(seed, n, GYRO) if S.gyro_noise > 0.0 else 0.0)
+            if S.rate_estimator == RATES_GYRO_FILTERED:
+                raw_b = gyro
+        a = S.filter_coefficient
+        filtered = (a * filtered[0] + (1.0 - a) * raw_b, a * filtered[1] + (1.0 - a) * raw_p)
+        rate_b, rate_p = filtered
+        if S.rate_estimator == RATES_GYRO:
+            rate_b = gyro
+    last = (theta_b, theta_p)
+    delay = int(S.delay)
+    if delay == 0:
+        return (theta_b, theta_p, rate_b, rate_p), bias, last, filtered, taken + 1
+    slot = taken % (delay + 1)
+    ring[slot, 0], ring[slot, 1], ring[slot, 2], ring[slot, 3] = theta_b, theta_p, rate_b, rate_p
+    out = 0 if taken < delay else (taken + 1) % (delay + 1)   # the sample of ``delay`` samples before
+    return (ring[out, 0], ring[out, 1], ring[out, 2], ring[out, 3]), bias, last, filtered, taken + 1
 
 
 class Sensors:
@@ -120,20 +181,27 @@ class Sensors:
 
     def __init__(self, params: SensorParams | None = None):
         self.params = params if params is not None else SensorParams()
-        T, tf = self.params.sample_period, self.params.filter_time
+        p = self.params
+        T, tf = p.sample_period, p.filter_time
         #: a = e^(−T/T_f): Eq. 3.37's low-pass over one held sample (0 without a filter)
         self.filter_coefficient = math.exp(-T / tf) if tf > 0.0 else 0.0
-        self._passes_through = self.params.passes_through
+        #: the kernels' constants (``measure``)
+        self.constants = SensorConstants(
+            p.sample_period, p.pot_resolution, p.pot_noise, p.imu_noise, p.imu_bias, p.imu_drift, p.gyro_noise,
+            float(RATE_ESTIMATORS[p.rate_estimator]), self.filter_coefficient, float(p.delay), float(p.seed),
+            float(p.passes_through))
         self.reset()
 
     def reset(self) -> None:
         """Back to before the first sample: no measurement yet, the drift at the bias."""
-        self.outputs = (0.0, 0.0, 0.0, 0.0)   # theta_b_m, theta_p_m, omega_b_m, omega_p_m
+        self.state = initial_state(self.constants)
+        self.ring = np.zeros((self.params.delay + 1, 4))
         self._n_next = 0
-        self._bias = self.params.imu_bias
-        self._last = (math.nan, math.nan)      # the measured angles of the sample before
-        self._filtered = (0.0, 0.0)
-        self._queue: list[tuple[float, float, float, float]] = []
+
+    @property
+    def outputs(self) -> tuple[float, float, float, float]:
+        """(θb, θp, θ̇b, θ̇p) as the controller sees them [rad, rad/s]."""
+        return self.state[0]
 
     # ----- sampling -----------------------------------------------------------------
     def do_step(self, t: float, h: float, x) -> tuple[float, float, float, float]:
@@ -164,74 +232,25 @@ class Sensors:
         check_step(h, self.params.sample_period)
 
     def sample(self, n: int, x) -> tuple[float, float, float, float]:
-        """Measure the state x at sample n (t = n·T).
-
-        Parameters
-        ----------
-        n : int
-            The sample index.
-        x : sequence of float
-            The plant's (θb, θp, θ̇b, θ̇p) [rad, rad/s].
-
-        Returns
-        -------
-        tuple of float
-            The outputs after this sample (the delayed measurement).
-        """
-        p = self.params
-        if self._passes_through:
-            self.outputs = (x[0], x[1], x[2], x[3])
-            return self.outputs
-        theta_p = x[1] if p.pot_noise == 0.0 else x[1] + p.pot_noise * gaussian(p.seed, n, POT)
-        if p.pot_resolution > 0.0:
-            theta_p = p.pot_resolution * round(theta_p / p.pot_resolution)
-        if n > 0 and p.imu_drift > 0.0:
-            self._bias += p.imu_drift * math.sqrt(p.sample_period) * gaussian(p.seed, n, DRIFT)
-        theta_b = x[0] + self._bias
-        if p.imu_noise > 0.0:
-            theta_b += p.imu_noise * gaussian(p.seed, n, IMU)
-        rates = (x[2], x[3]) if p.rate_estimator == "true" else self._estimate(n, x, theta_b, theta_p)
-        self._last = (theta_b, theta_p)
-        measured = (theta_b, theta_p, *rates)
-        if p.delay == 0:
-            self.outputs = measured
-        else:
-            if not self._queue:
-                self._queue = [measured] * p.delay
-            self._queue.append(measured)
-            self.outputs = self._queue.pop(0)
+        """Measure the state x at sample n (t = n·T) (``measure``). Returns the outputs after it (the delayed
+        measurement) [rad, rad/s]."""
+        self.state = measure(self.constants, n, (float(x[0]), float(x[1]), float(x[2]), float(x[3])), self.state,
+                             self.ring)
         return self.outputs
-
-    def _estimate(self, n, x, theta_b, theta_p):
-        """Eq. 3.36-3.37 on the measured angles; the gyro's θ̇b for ``gyro``, filtered for ``gyro_filtered``."""
-        p = self.params
-        prev_b, prev_p = self._last if n > 0 and math.isfinite(self._last[0]) else (theta_b, theta_p)
-        raw = ((theta_b - prev_b) / p.sample_period, (theta_p - prev_p) / p.sample_period)
-        if p.rate_estimator in ("gyro", "gyro_filtered"):
-            gyro = x[2] + (p.gyro_noise * gaussian(p.seed, n, GYRO) if p.gyro_noise > 0.0 else 0.0)
-            if p.rate_estimator == "gyro_filtered":
-                raw = (gyro, raw[1])
-        a = self.filter_coefficient
-        self._filtered = (a * self._filtered[0] + (1.0 - a) * raw[0], a * self._filtered[1] + (1.0 - a) * raw[1])
-        if p.rate_estimator == "gyro":
-            return gyro, self._filtered[1]
-        return self._filtered
 
     # ----- state ----------------------------------------------------------------------
     def get_state(self) -> tuple:
         """The numbers that, with the parameters, make the future: outputs, next sample, bias, last
-        angles, filter states and the delay queue."""
-        queue = tuple(v for m in self._queue for v in m)
-        return (*self.outputs, self._n_next, self._bias, *self._last, *self._filtered, len(self._queue), *queue)
+        angles, filter states, samples taken and the delay's ring."""
+        outputs, bias, last, filtered, taken = self.state
+        return (*outputs, self._n_next, bias, *last, *filtered, taken, *self.ring.ravel().tolist())
 
     def set_state(self, state) -> None:
         """Restore ``get_state``'s numbers; ValueError if they do not fit."""
         state = tuple(float(v) for v in state)
-        if len(state) < 11 or len(state) != 11 + 4 * int(state[10]):
-            raise ValueError(f"not a sensor state: {len(state)} numbers")
-        self.outputs = state[0:4]
+        size = self.ring.size
+        if len(state) != 11 + size or state[10] < 0 or not state[10].is_integer():
+            raise ValueError(f"not a sensor state: {len(state)} numbers, expected {11 + size}")
+        self.state = (state[0:4], state[5], state[6:8], state[8:10], int(state[10]))
         self._n_next = int(state[4])
-        self._bias = state[5]
-        self._last = state[6:8]
-        self._filtered = state[8:10]
-        self._queue = [state[11 + 4 * i: 15 + 4 * i] for i in range(int(state[10]))]
+        self.ring = np.array(state[11:]).reshape(self.ring.shape)

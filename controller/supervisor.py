@@ -5,20 +5,20 @@ from __future__ import annotations
 import functools
 import math
 
-from plant import Acrobot, PlantParams
+import numpy as np
 
-from . import laws
+from plant import Acrobot, PlantParams
+from plant.kernel import kernel
+
+from . import laws, throw
+from .laws import MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, controller_constants
 from .lqr import pfl_lqr, upright_lqr
 from .params import ControllerParams
 from .sampling import check_step, sample_instants
-from .throw import LearnedThrow
+from .throw import LearnedThrow, redesign
 from .tracking import OptimalTracking
 
-#: Controller modes, the ``mode`` output. Law 1 is the strategy's swing-up law
-#: (Lai's V1, Kobayashi's energy law, or the PFL PD), law 2 is Lai's V2.
-MODE_SWING_UP_1 = 1
-MODE_SWING_UP_2 = 2
-MODE_BALANCE = 3
+__all__ = ["MODE_BALANCE", "MODE_SWING_UP_1", "MODE_SWING_UP_2", "Supervisor"]
 
 
 @functools.lru_cache(maxsize=256)
@@ -28,6 +28,20 @@ def _designed(model_params: PlantParams, design: str, q: float, r: float,
     None) or for the sampled loop, designed once per process."""
     K = (upright_lqr if design == "upright" else pfl_lqr)(Acrobot(model_params), q, r, sample_period)[0]
     return tuple(float(k) for k in K.ravel())
+
+
+#: the memory ``strategy_law`` takes for the strategies that keep none
+_NO_MEMORY = np.zeros(0)
+
+
+@kernel
+def strategy_law(C, memory, t, x, engaged):
+    """(τ [N m], mode, LQR engaged) at the sample instant t [s] of the strategies the kernels hold: the
+    learned throw (its memory ``memory``, controller.throw) and those of controller.laws.law."""
+    if C.strategy == laws.LEARNED_THROW:
+        balancing, tau = throw.sample(C, memory, t, x)
+        return tau, (MODE_BALANCE if balancing else MODE_SWING_UP_1), balancing
+    return laws.law(C, x, engaged)
 
 
 class Supervisor:
@@ -63,7 +77,14 @@ class Supervisor:
         period = c.sample_period if c.lqr_discrete else None
         self.K = c.K if c.K is not None else _designed(p, "upright", c.lqr_q, c.lqr_r, period)
         self.K_pfl = c.K_pfl if c.K_pfl is not None else _designed(p, "pfl", c.pfl_lqr_q, c.pfl_lqr_r, period)
-        self.throw = LearnedThrow(c, self.model) if c.strategy == "learned_throw" else None
+        K_throw = (math.nan,) * 4
+        if c.strategy == "learned_throw":
+            ok, *K_throw = redesign(self.model.constants, c.lqr_q, c.lqr_r, c.sample_period)
+            if not ok:
+                raise ValueError("the learned throw's balance design failed on the controller's model")
+        #: the laws' constants (controller.laws)
+        self.constants = controller_constants(self.model, c, self.K, self.K_pfl, K_throw)
+        self.throw = LearnedThrow(self.constants) if c.strategy == "learned_throw" else None
         self.tracking = (OptimalTracking(c, self.model, self.K, trajectory) if c.strategy == "optimal_tracking"
                          else None)
         #: the strategy's own stateful law (LearnedThrow or OptimalTracking), None for the others
@@ -128,48 +149,23 @@ class Supervisor:
         -------
         float
         """
-        c = self.params
-        s = c.strategy
-        if s == "lqr":
-            mode, tau = MODE_BALANCE, laws.state_feedback(self.K, x)
-        elif s == "pfl_lqr":
-            mode, tau = MODE_BALANCE, laws.pfl_lqr_law(self.model, self.K_pfl, x, c.pfl_inertia)
-        elif s in ("learned_throw", "optimal_tracking"):
-            balancing, tau = self.law.sample(t, x)
+        s = self.params.strategy
+        if self.tracking is not None:
+            balancing, tau = self.tracking.sample(t, x)
             mode = MODE_BALANCE if balancing else MODE_SWING_UP_1
             self.lqr_engaged = balancing
         else:
-            self.lqr_engaged = self._lqr_on(x)
-            if self.lqr_engaged:
-                mode, tau = MODE_BALANCE, laws.state_feedback(self.K, x)
-            elif s == "lai":
-                if laws.lai_denominator(self.model, x, c) <= c.zeta:
-                    mode, tau = MODE_SWING_UP_2, laws.lai_law_2(self.model, x, c)
-                else:
-                    mode, tau = MODE_SWING_UP_1, laws.lai_law_1(self.model, x, c)
-            elif s == "kobayashi":
-                mode, tau = MODE_SWING_UP_1, laws.kobayashi_law(self.model, x, c)
-            else:
-                mode, tau = MODE_SWING_UP_1, laws.pfl_pd_law(self.model, x, c)
+            memory = self.throw.state if self.throw is not None else _NO_MEMORY
+            tau, mode, self.lqr_engaged = strategy_law(self.constants, memory, t, (float(x[0]), float(x[1]),
+                                                       float(x[2]), float(x[3])), self.lqr_engaged)
         if mode == MODE_BALANCE and math.isnan(self.lqr_first_time):
             self.lqr_first_time = t
-        if c.limit_torque:
-            tau = max(-c.tau_max, min(c.tau_max, tau))
-        if not math.isfinite(tau):
+        limited = laws.limited(self.constants, tau)
+        if math.isnan(limited):
             raise ValueError(f"control law {s!r} gave a non-finite torque {tau!r} at state {tuple(x)!r}")
         self.mode = mode
-        self.tau_ref = tau
-        return tau
-
-    def _lqr_on(self, x) -> bool:
-        """The listing 'hysteresis': in the region of attraction, or engaged and inside the workspace."""
-        c = self.params
-        if not c.balance:
-            return False
-        tb, tp = abs(laws.wrap_angle(x[0])), abs(laws.wrap_angle(x[1]))
-        if tb <= c.roa_b and tp <= c.roa_p:
-            return True
-        return self.lqr_engaged and tb <= c.beta_1 and tp <= c.beta_2
+        self.tau_ref = limited
+        return limited
 
     # ----- state save/restore -------------------------------------------------------
     def get_state(self) -> tuple:

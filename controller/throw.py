@@ -47,11 +47,13 @@ import math
 
 import numpy as np
 
-from plant import Acrobot
+from plant import kernels
+from plant.dynamics import AcrobotConstants
+from plant.kernel import kernel
+from plant.linearize import linearize_constants
 
 from .laws import state_feedback
 from .lqr import design_lqr
-from .params import ControllerParams
 
 PREPARE, THROW, FLIGHT, BALANCE = 0, 1, 2, 3
 #: The pendulum's largest acceleration toward the frame's stop side while it prepares: its reaction
@@ -78,86 +80,22 @@ MIN_RATE2 = 1.0
 N_CONSTANTS = 6
 
 
-def constants(model: Acrobot) -> tuple[float, ...]:
-    """π = (m11_0, m12_0, m22, h, g_b, g_p) of Eq. 3.9c and 3.11, as ``Acrobot`` computes them. [kg m², N m]"""
-    return tuple(model.constants)
+def redesign(pi, q, r, period):
+    """(1, K) with K the sampled-loop LQR gain (``design_lqr``, weights q and r, period [s]) on the
+    upright linearisation of the constants π (``plant.linearize.linearize_constants``); (0, NaN, …) if the
+    design fails or is not finite."""
+    try:
+        A, B = linearize_constants(AcrobotConstants(*pi))
+        K = design_lqr(A, B, q, r, period)[0].ravel()
+    except (ValueError, np.linalg.LinAlgError):
+        return 0.0, math.nan, math.nan, math.nan, math.nan
+    k0, k1, k2, k3 = (float(k) for k in K)
+    ok = math.isfinite(k0 + k1 + k2 + k3)
+    return (1.0 if ok else 0.0), k0, k1, k2, k3
 
 
-def mass_terms(pi, theta_p: float) -> tuple[float, float, float]:
-    """m11, m12, m22 of Eq. 3.11 for the constants π. [kg m²]
-
-    Parameters
-    ----------
-    pi : sequence of float
-        The constants (m11_0, m12_0, m22, h, g_b, g_p) [kg m², kg m², kg m², kg m², N m, N m].
-    theta_p : float
-        Pendulum angle [rad].
-
-    Returns
-    -------
-    tuple of float
-    """
-    c = math.cos(theta_p)
-    return pi[0] + 2.0 * pi[3] * c, pi[1] + pi[3] * c, pi[2]
-
-
-def bias_forces(pi, x) -> tuple[float, float]:
-    """n1, n2 = C(θ, θ̇)θ̇ + G(θ), Eq. 3.9b-c, for the constants π (as ``Acrobot.bias_forces``). [N m]
-
-    Parameters
-    ----------
-    pi : sequence of float
-        The constants (m11_0, m12_0, m22, h, g_b, g_p) [kg m², kg m², kg m², kg m², N m, N m].
-    x : sequence of float
-        (θb, θp, θ̇b, θ̇p) [rad, rad/s].
-
-    Returns
-    -------
-    tuple of float
-    """
-    hs = pi[3] * math.sin(x[1])
-    s_bp = math.sin(x[0] + x[1])
-    n1 = -hs * (2.0 * x[2] * x[3] + x[3] * x[3]) - pi[4] * math.sin(x[0]) - pi[5] * s_bp
-    n2 = hs * x[2] * x[2] - pi[5] * s_bp
-    return n1, n2
-
-
-def pfl_torque(pi, x, u: float) -> float:
-    """The torque that gives θ̈p = u with the bicycle free, Eq. 4.31, for the constants π. [N m]
-
-    Parameters
-    ----------
-    pi : sequence of float
-        The constants (m11_0, m12_0, m22, h, g_b, g_p) [kg m², kg m², kg m², kg m², N m, N m].
-    x : sequence of float
-        (θb, θp, θ̇b, θ̇p) [rad, rad/s].
-    u : float
-        The pendulum acceleration wanted [rad/s²].
-
-    Returns
-    -------
-    float
-    """
-    m11, m12, m22 = mass_terms(pi, x[1])
-    n1, n2 = bias_forces(pi, x)
-    ratio = m12 / m11
-    return (m22 - m12 * ratio) * u + n2 - ratio * n1
-
-
-def linearize(pi) -> tuple[np.ndarray, np.ndarray]:
-    """(A, B) of Eq. 3.26-3.27 at the upright for the constants π (``plant.linearize_upright``)."""
-    m11, m12, m22 = mass_terms(pi, 0.0)
-    M_inv = np.linalg.inv(np.array([[m11, m12], [m12, m22]]))
-    stiffness = np.array([[pi[4] + pi[5], pi[5]], [pi[5], pi[5]]])
-    A = np.zeros((4, 4))
-    A[0:2, 2:4] = np.eye(2)
-    A[2:4, 0:2] = M_inv @ stiffness
-    B = np.zeros((4, 1))
-    B[2:4, 0] = M_inv @ np.array([0.0, 1.0])
-    return A, B
-
-
-def regression_rows(x, accel_b: float, accel_p: float) -> tuple[list[float], list[float]]:
+@kernel
+def regression_rows(x, accel_b, accel_p):
     """The rows φ1, φ2 with φ1·π = 0 and φ2·π = τ: the two lines of Eq. 3.8, linear in π.
 
     Parameters
@@ -170,242 +108,278 @@ def regression_rows(x, accel_b: float, accel_p: float) -> tuple[list[float], lis
     Returns
     -------
     tuple of list of float
-        (φ1, φ2), six numbers each.
+        (φ1, φ2), six numbers each (tuples).
     """
     tb, tp, wb, wp = x
     c, s = math.cos(tp), math.sin(tp)
     s_bp = math.sin(tb + tp)
-    row_b = [accel_b, accel_p, 0.0, 2.0 * c * accel_b + c * accel_p - s * (2.0 * wb * wp + wp * wp),
-             -math.sin(tb), -s_bp]
-    row_p = [0.0, accel_b, accel_p, c * accel_b + s * wb * wb, 0.0, -s_bp]
+    row_b = (accel_b, accel_p, 0.0, 2.0 * c * accel_b + c * accel_p - s * (2.0 * wb * wp + wp * wp),
+             -math.sin(tb), -s_bp)
+    row_p = (0.0, accel_b, accel_p, c * accel_b + s * wb * wb, 0.0, -s_bp)
     return row_b, row_p
 
 
-def physical(pi) -> bool:
+def physical(pi: AcrobotConstants) -> bool:
     """Positive inertias, a positive definite mass matrix and positive gravity moments."""
-    m11, m12, m22 = mass_terms(pi, 0.0)
+    m11, m12, m22 = kernels.mass_terms(pi, 0.0)
     return all(math.isfinite(v) for v in pi) and m11 > 0.0 and m22 > 0.0 and m11 * m22 > m12 * m12 \
-        and pi[4] > 0.0 and pi[5] > 0.0
+        and pi.gb > 0.0 and pi.gp > 0.0
+
+
+#: The law's memory, one float vector (``LearnedThrow.state``; the FMU state's model part): the indices of
+#: its numbers. phase, side ±1 (0 until known), r² of the next throw, of the throw in flight and of the last
+#: measured one [1/s²], that one's y, the throw's start time [s] and angle [rad], θ̇b at the last sample
+#: [rad/s], throws so far, the model π, the gain K, Σ φφᵀ (row-major) and Σ φ2·τ, the last sample's x, t, τ.
+(PHASE, SIDE, RATE2, THROWN_RATE2, LAST_RATE2, LAST_Y, T0, P0, PREV_OMEGA_B, ATTEMPTS) = range(10)
+PI = 10
+K_GAIN = PI + N_CONSTANTS
+NORMAL = K_GAIN + 4
+RHS = NORMAL + N_CONSTANTS * N_CONSTANTS
+PREV_X = RHS + N_CONSTANTS
+PREV_T = PREV_X + 4
+PREV_TAU = PREV_T + 1
+STATE_LENGTH = PREV_TAU + 1
+
+
+@kernel
+def prior(C):
+    """The identification's prior π: the controller's model (the constants of C)."""
+    return AcrobotConstants(C.m11_0, C.m12_0, C.m22, C.h, C.gb, C.gp)
+
+
+@kernel
+def model_of(T):
+    """The model π the law uses now."""
+    return AcrobotConstants(T[PI], T[PI + 1], T[PI + 2], T[PI + 3], T[PI + 4], T[PI + 5])
+
+
+@kernel
+def reset(C, T):
+    """Forget every throw and estimate: the next stop starts with throw_rate and the prior model."""
+    T[:] = 0.0
+    T[PHASE] = PREPARE
+    T[RATE2] = math.pow(C.throw_rate, C.two)
+    T[THROWN_RATE2] = T[LAST_RATE2] = T[LAST_Y] = math.nan
+    pi = prior(C)
+    for i in range(N_CONSTANTS):
+        T[PI + i] = pi[i]
+    T[K_GAIN], T[K_GAIN + 1], T[K_GAIN + 2], T[K_GAIN + 3] = C.throw_k0, C.throw_k1, C.throw_k2, C.throw_k3
+    for i in range(4):
+        T[PREV_X + i] = math.nan
+    T[PREV_T] = math.nan
+
+
+@kernel
+def identify(pi0, id_prior, q, r, period, T):
+    """(1, π, K): the least-squares estimate with a Gaussian prior (π0, relative deviation ``id_prior``) from
+    the rows in T, and its sampled-loop LQR gain (``redesign``); (0, …) if the estimate is not physical or
+    the design fails. The batch engine calls it through numba.objmode (orchestrator.engine)."""
+    n = N_CONSTANTS
+    p = np.array(pi0)
+    weight = 1.0 / (id_prior * p) ** 2
+    lhs = np.asarray(T[NORMAL:NORMAL + n * n]).reshape(n, n) / ID_SIGMA ** 2 + np.diag(weight)
+    rhs = np.asarray(T[RHS:RHS + n]) / ID_SIGMA ** 2 + weight * p
+    pi = AcrobotConstants(*(float(v) for v in np.linalg.solve(lhs, rhs)))
+    if not physical(pi):
+        return (0.0, *pi, math.nan, math.nan, math.nan, math.nan)
+    ok, k0, k1, k2, k3 = redesign(pi, q, r, period)
+    return (ok, *pi, k0, k1, k2, k3)
+
+
+@kernel
+def accumulate(C, T, t, x):
+    """Add the rows of the interval since the last sample, if both links stayed free in it."""
+    period = C.sample_period
+    if math.isnan(T[PREV_X]) or abs(t - T[PREV_T] - period) > 1e-6 * period:
+        return
+    pb, pp, pwb, pwp = T[PREV_X], T[PREV_X + 1], T[PREV_X + 2], T[PREV_X + 3]
+    if x[0] == pb and x[1] == pp and x[2] == pwb and x[3] == pwp:
+        return
+    if max(abs(x[0]), abs(pb)) >= C.theta_b_lim - ID_MARGIN or max(abs(x[1]), abs(pp)) >= C.theta_p_lim - ID_MARGIN:
+        return
+    mid = (0.5 * (x[0] + pb), 0.5 * (x[1] + pp), 0.5 * (x[2] + pwb), 0.5 * (x[3] + pwp))
+    row_b, row_p = regression_rows(mid, (x[2] - pwb) / period, (x[3] - pwp) / period)
+    if not C.id_torque_equation:
+        row_p = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    n = N_CONSTANTS
+    for i in range(n):
+        T[RHS + i] += row_p[i] * T[PREV_TAU]
+        for j in range(n):
+            T[NORMAL + i * n + j] += row_b[i] * row_b[j] + row_p[i] * row_p[j]
+
+
+@kernel
+def switch_model(C, T):
+    """Switch the PFL torque, the approach curve and K to the estimate, if it is physical and designs."""
+    out = identify(prior(C), C.id_prior, C.lqr_q, C.lqr_r, C.sample_period, T)
+    if out[0] == 1.0:
+        for i in range(N_CONSTANTS + 4):
+            T[PI + i] = out[1 + i]
+
+
+@kernel
+def learn(C, T, y):
+    """Identify, and set the next rate from a flight that ended with energy error y."""
+    switch_model(C, T)
+    slope = C.throw_slope
+    if math.isfinite(T[LAST_RATE2]) and abs(T[THROWN_RATE2] - T[LAST_RATE2]) > 1e-9:
+        secant = (y - T[LAST_Y]) / (T[THROWN_RATE2] - T[LAST_RATE2])
+        slope = min(max(secant, 0.5 * slope), 2.0 * slope)
+    T[LAST_RATE2], T[LAST_Y] = T[THROWN_RATE2], y
+    T[RATE2] = max(MIN_RATE2, T[THROWN_RATE2] - y / slope)
+
+
+@kernel
+def on_stop(C, x):
+    """Whether the bicycle rests on one of its stops: |θb| within ON_STOP_ANGLE of its limit, |θ̇b| below
+    ON_STOP_RATE."""
+    return abs(x[0]) > C.theta_b_lim - ON_STOP_ANGLE and abs(x[2]) < ON_STOP_RATE
+
+
+@kernel
+def flight(C, T, x):
+    """The pendulum held at 0 (the acceleration asked for [rad/s²]); the catch, or the measurement that ends
+    the flight."""
+    s = T[SIDE]
+    tb, tp, wb, wp = x
+    m11_0 = T[PI] + 2.0 * T[PI + 3]
+    e_top = T[PI + 4] + T[PI + 5]
+    y = math.nan
+    if s * tb > 0.0 and s * wb > 0.0 and s * T[PREV_OMEGA_B] <= 0.0:
+        y = math.cos(tb) - 1.0                                   # turned back
+    elif s * tb <= 0.0:
+        y = 0.5 * m11_0 * wb * wb / e_top                        # went over
+    else:
+        approach = -s * math.sqrt(max(0.0, 2.0 * e_top * (1.0 - math.cos(tb)) / m11_0))
+        if abs(tb) < C.catch_theta_b and abs(wb - approach) < C.catch_band and abs(tp) < CATCH_THETA_P \
+                and abs(wp) < CATCH_OMEGA_P:
+            T[PHASE] = BALANCE
+    T[PREV_OMEGA_B] = wb
+    if not math.isnan(y):
+        learn(C, T, y)
+        T[PHASE] = PREPARE
+        if y > 0.0:
+            T[SIDE] = -s
+    return -C.flight_kp * tp - C.flight_kd * wp
+
+
+@kernel
+def law(C, T, t, x):
+    """The torque of the phase the law is in at sample time t [s], state x. [N m]"""
+    tb, tp, wb, wp = x
+    if T[PHASE] == BALANCE and on_stop(C, x):
+        T[PHASE] = PREPARE                 # the catch failed: identify, throw again at the same rate
+        switch_model(C, T)
+    if T[PHASE] == PREPARE and T[ATTEMPTS] == 0.0 and abs(tb) <= C.roa_b and abs(tp) <= C.roa_p:
+        T[PHASE] = BALANCE                 # starts upright (Eq. 4.18's region)
+    u = 0.0
+    if T[PHASE] == PREPARE:
+        if on_stop(C, x) or T[SIDE] == 0.0:
+            T[SIDE] = 1.0 if tb > 0.0 else -1.0
+        s = T[SIDE]
+        start = s * C.throw_start
+        u = -PREP_KP * (tp - start) - PREP_KD * wp
+        u = min(u, PREP_LIFT_ACCEL) if s > 0.0 else max(u, -PREP_LIFT_ACCEL)
+        u = max(u, -PREP_PRESS_ACCEL) if s > 0.0 else min(u, PREP_PRESS_ACCEL)
+        if on_stop(C, x) and abs(tp - start) < START_ANGLE_TOL and abs(wp) < START_RATE_TOL:
+            T[PHASE], T[T0], T[P0] = THROW, t, tp
+            T[THROWN_RATE2] = T[RATE2]
+            T[ATTEMPTS] += 1.0
+    if T[PHASE] == THROW:
+        r = math.sqrt(T[THROWN_RATE2])
+        sigma = (t - T[T0]) * r
+        if sigma >= 1.0:
+            T[PHASE] = FLIGHT
+            T[PREV_OMEGA_B] = wb
+        else:
+            p0 = T[P0]
+            pos = p0 * (1.0 - 20.0 * (math.pow(sigma, 4.0) / 4.0 - math.pow(sigma, 5.0) / 5.0))
+            vel = -p0 * 20.0 * r * (math.pow(sigma, 3.0) - math.pow(sigma, 4.0))
+            acc = -p0 * 20.0 * r * r * (3.0 * math.pow(sigma, 2.0) - 4.0 * math.pow(sigma, 3.0))
+            u = acc + THROW_KP * (pos - tp) + THROW_KD * (vel - wp)
+    if T[PHASE] == FLIGHT:
+        u = flight(C, T, x)
+    if T[PHASE] == BALANCE:
+        return state_feedback((T[K_GAIN], T[K_GAIN + 1], T[K_GAIN + 2], T[K_GAIN + 3]), x)
+    return kernels.pfl_torque(model_of(T), x, u)
+
+
+@kernel
+def sample(C, T, t, x):
+    """(balancing, torque [N m]) at sample time t [s] for the state x; the memory T updated."""
+    accumulate(C, T, t, x)
+    tau = law(C, T, t, x)
+    if C.limit_torque:
+        tau = max(-C.tau_max, min(C.tau_max, tau))
+    for i in range(4):
+        T[PREV_X + i] = x[i]
+    T[PREV_T], T[PREV_TAU] = t, tau
+    return T[PHASE] == BALANCE, tau
 
 
 class LearnedThrow:
-    """The state and the law of the learned throw; ``sample`` gives the torque at each sample.
+    """The memory of the learned throw (``state``, the layout above) and its law (the kernels above).
 
     Parameters
     ----------
-    params : ControllerParams
-        throw_rate, throw_slope, throw_start, catch_theta_b, catch_band, flight_kp, flight_kd, id_prior,
-        lqr_q, lqr_r and sample_period are used.
-    model : Acrobot
-        The controller's model: the prior of the identification and the first design.
+    constants : controller.laws.ControllerConstants
+        The controller's constants: its model (the prior) and throw_rate, throw_slope, throw_start,
+        catch_theta_b, catch_band, flight_kp, flight_kd, id_prior, id_torque_equation, lqr_q, lqr_r,
+        sample_period and the prior's gain throw_k0…3 (``redesign``).
     """
 
-    def __init__(self, params: ControllerParams, model: Acrobot) -> None:
-        self.params = params
-        self.prior = constants(model)
-        self.lim_b = model.params.theta_b_lim
-        self.lim_p = model.params.theta_p_lim
-        self.prior_K = self._design(self.prior)
+    def __init__(self, constants) -> None:
+        self.constants = constants
+        self.state = np.zeros(STATE_LENGTH)
         self.reset()
 
     def reset(self) -> None:
         """Forget every throw and estimate: the next stop starts with throw_rate and the prior model."""
-        c = self.params
-        self.phase = PREPARE
-        self.side = 0.0                      # the stop the throw starts from, ±1; 0 until known
-        self.rate2 = c.throw_rate ** 2       # r² of the next throw [1/s²]
-        self.thrown_rate2 = math.nan         # r² of the throw in flight
-        self.last_rate2 = math.nan           # r² and y of the last measured throw
-        self.last_y = math.nan
-        self.t0 = 0.0                        # the throw's start time [s] and angle [rad]
-        self.p0 = 0.0
-        self.prev_omega_b = 0.0
-        self.attempts = 0
-        self.pi, self.K = self.prior, self.prior_K
-        self.normal = [0.0] * (N_CONSTANTS * N_CONSTANTS)   # Σ φφᵀ, row-major
-        self.rhs = [0.0] * N_CONSTANTS                      # Σ φ2·τ
-        self.prev_x = None
-        self.prev_t = math.nan
-        self.prev_tau = 0.0
-
-    def _design(self, pi) -> tuple[float, ...]:
-        A, B = linearize(pi)
-        K = design_lqr(A, B, self.params.lqr_q, self.params.lqr_r, self.params.sample_period)[0]
-        return tuple(float(k) for k in K.ravel())
-
-    # ----- identification ----------------------------------------------------------------
-    def _accumulate(self, t: float, x) -> None:
-        """Add the rows of the interval since the last sample, if both links stayed free in it."""
-        prev, T = self.prev_x, self.params.sample_period
-        if prev is None or abs(t - self.prev_t - T) > 1e-6 * T or tuple(x) == tuple(prev):
-            return
-        if max(abs(x[0]), abs(prev[0])) >= self.lim_b - ID_MARGIN or \
-                max(abs(x[1]), abs(prev[1])) >= self.lim_p - ID_MARGIN:
-            return
-        mid = [0.5 * (a + b) for a, b in zip(x, prev, strict=True)]
-        row_b, row_p = regression_rows(mid, (x[2] - prev[2]) / T, (x[3] - prev[3]) / T)
-        if not self.params.id_torque_equation:
-            row_p = [0.0] * N_CONSTANTS
-        n = N_CONSTANTS
-        for i in range(n):
-            self.rhs[i] += row_p[i] * self.prev_tau
-            for j in range(n):
-                self.normal[i * n + j] += row_b[i] * row_b[j] + row_p[i] * row_p[j]
-
-    def estimate(self) -> tuple[float, ...]:
-        """π from the rows so far and the prior (least squares with a Gaussian prior)."""
-        n = N_CONSTANTS
-        prior = np.array(self.prior)
-        weight = 1.0 / (self.params.id_prior * prior) ** 2
-        lhs = np.array(self.normal).reshape(n, n) / ID_SIGMA ** 2 + np.diag(weight)
-        rhs = np.array(self.rhs) / ID_SIGMA ** 2 + weight * prior
-        return tuple(float(v) for v in np.linalg.solve(lhs, rhs))
-
-    def _identify(self) -> None:
-        """Switch the PFL torque, the approach curve and K to the estimate, if it is physical."""
-        pi = self.estimate()
-        if not physical(pi):
-            return
-        try:
-            K = self._design(pi)
-        except (ValueError, np.linalg.LinAlgError):
-            return
-        if all(math.isfinite(k) for k in K):
-            self.pi, self.K = pi, K
-
-    def _learn(self, y: float) -> None:
-        """Identify, and set the next rate from a flight that ended with energy error y."""
-        self._identify()
-        slope = self.params.throw_slope
-        if math.isfinite(self.last_rate2) and abs(self.thrown_rate2 - self.last_rate2) > 1e-9:
-            secant = (y - self.last_y) / (self.thrown_rate2 - self.last_rate2)
-            slope = min(max(secant, 0.5 * slope), 2.0 * slope)
-        self.last_rate2, self.last_y = self.thrown_rate2, y
-        self.rate2 = max(MIN_RATE2, self.thrown_rate2 - y / slope)
-
-    # ----- the law -------------------------------------------------------------------------
-    def on_stop(self, x) -> bool:
-        """Whether the bicycle rests on one of its stops: |θb| within ON_STOP_ANGLE of its limit, |θ̇b| below
-        ON_STOP_RATE."""
-        return abs(x[0]) > self.lim_b - ON_STOP_ANGLE and abs(x[2]) < ON_STOP_RATE
+        reset(self.constants, self.state)
 
     def sample(self, t: float, x) -> tuple[bool, float]:
-        """(balancing, torque [N m]) at sample time t [s] for the state x.
+        """(whether the LQR balances now, the torque [N m]) at sample time t [s] for the state x
+        (θb, θp, θ̇b, θ̇p) [rad, rad/s]."""
+        balancing, tau = sample(self.constants, self.state, t, (float(x[0]), float(x[1]), float(x[2]),
+                                                                  float(x[3])))
+        return bool(balancing), float(tau)
 
-        Parameters
-        ----------
-        t : float
-            The sample instant [s].
-        x : sequence of float
-            (θb, θp, θ̇b, θ̇p) [rad, rad/s].
+    @property
+    def phase(self) -> int:
+        """PREPARE, THROW, FLIGHT or BALANCE."""
+        return int(self.state[PHASE])
 
-        Returns
-        -------
-        tuple
-            (whether the LQR balances now, the torque [N m]).
-        """
-        self._accumulate(t, x)
-        tau = self._law(t, x)
-        if self.params.limit_torque:
-            tau = max(-self.params.tau_max, min(self.params.tau_max, tau))
-        self.prev_x, self.prev_t, self.prev_tau = tuple(x), t, tau
-        return self.phase == BALANCE, tau
+    @property
+    def attempts(self) -> int:
+        """The throws so far."""
+        return int(self.state[ATTEMPTS])
 
-    def _law(self, t: float, x) -> float:
-        c = self.params
-        tb, tp, wb, wp = x
-        if self.phase == BALANCE and self.on_stop(x):
-            self.phase = PREPARE                 # the catch failed: identify, throw again at the same rate
-            self._identify()
-        if self.phase == PREPARE and self.attempts == 0 and abs(tb) <= c.roa_b and abs(tp) <= c.roa_p:
-            self.phase = BALANCE                 # starts upright (Eq. 4.18's region)
-        u = 0.0
-        if self.phase == PREPARE:
-            if self.on_stop(x) or self.side == 0.0:
-                self.side = 1.0 if tb > 0.0 else -1.0
-            s = self.side
-            start = s * c.throw_start
-            u = -PREP_KP * (tp - start) - PREP_KD * wp
-            u = min(u, PREP_LIFT_ACCEL) if s > 0.0 else max(u, -PREP_LIFT_ACCEL)
-            u = max(u, -PREP_PRESS_ACCEL) if s > 0.0 else min(u, PREP_PRESS_ACCEL)
-            if self.on_stop(x) and abs(tp - start) < START_ANGLE_TOL and abs(wp) < START_RATE_TOL:
-                self.phase, self.t0, self.p0 = THROW, t, tp
-                self.thrown_rate2 = self.rate2
-                self.attempts += 1
-        if self.phase == THROW:
-            r = math.sqrt(self.thrown_rate2)
-            sigma = (t - self.t0) * r
-            if sigma >= 1.0:
-                self.phase = FLIGHT
-                self.prev_omega_b = wb
-            else:
-                pos = self.p0 * (1.0 - 20.0 * (sigma ** 4 / 4.0 - sigma ** 5 / 5.0))
-                vel = -self.p0 * 20.0 * r * (sigma ** 3 - sigma ** 4)
-                acc = -self.p0 * 20.0 * r * r * (3.0 * sigma ** 2 - 4.0 * sigma ** 3)
-                u = acc + THROW_KP * (pos - tp) + THROW_KD * (vel - wp)
-        if self.phase == FLIGHT:
-            u = self._flight(x)
-        if self.phase == BALANCE:
-            return state_feedback(self.K, x)
-        return pfl_torque(self.pi, x, u)
+    @property
+    def pi(self) -> AcrobotConstants:
+        """The model the law uses now (the prior until a flight identified another)."""
+        return AcrobotConstants(*self.state[PI:PI + N_CONSTANTS].tolist())
 
-    def _flight(self, x) -> float:
-        """The pendulum held at 0; the catch, or the measurement that ends the flight."""
-        c, s = self.params, self.side
-        tb, tp, wb, wp = x
-        m11_0 = self.pi[0] + 2.0 * self.pi[3]
-        e_top = self.pi[4] + self.pi[5]
-        y = math.nan
-        if s * tb > 0.0 and s * wb > 0.0 and s * self.prev_omega_b <= 0.0:
-            y = math.cos(tb) - 1.0                                   # turned back
-        elif s * tb <= 0.0:
-            y = 0.5 * m11_0 * wb * wb / e_top                        # went over
-        else:
-            approach = -s * math.sqrt(max(0.0, 2.0 * e_top * (1.0 - math.cos(tb)) / m11_0))
-            if abs(tb) < c.catch_theta_b and abs(wb - approach) < c.catch_band and abs(tp) < CATCH_THETA_P \
-                    and abs(wp) < CATCH_OMEGA_P:
-                self.phase = BALANCE
-        self.prev_omega_b = wb
-        if not math.isnan(y):
-            self._learn(y)
-            self.phase = PREPARE
-            if y > 0.0:
-                self.side = -s
-        return -c.flight_kp * tp - c.flight_kd * wp
+    @property
+    def K(self) -> tuple[float, ...]:
+        """The balance gain now."""
+        return tuple(self.state[K_GAIN:K_GAIN + 4].tolist())
+
+    def estimate(self) -> AcrobotConstants:
+        """π from the rows so far and the prior (least squares with a Gaussian prior)."""
+        return AcrobotConstants(*identify(prior(self.constants), self.constants.id_prior, self.constants.lqr_q,
+                                          self.constants.lqr_r, self.constants.sample_period, self.state)[1:7])
 
     # ----- state -------------------------------------------------------------------------------
     def get_state(self) -> tuple[float, ...]:
         """Everything the law remembers, as floats (the FMU state's model part)."""
-        prev = self.prev_x if self.prev_x is not None else (math.nan,) * 4
-        return (float(self.phase), self.side, self.rate2, self.thrown_rate2, self.last_rate2, self.last_y,
-                self.t0, self.p0, self.prev_omega_b, float(self.attempts), *self.pi, *self.K, *self.normal,
-                *self.rhs, *prev, self.prev_t, self.prev_tau)
+        return tuple(self.state.tolist())
 
     def set_state(self, state) -> None:
         """Restore ``get_state``'s numbers; ValueError if their count or phase is not this law's."""
-        n = N_CONSTANTS
         if len(state) != STATE_LENGTH:
             raise ValueError(f"a learned-throw state has {STATE_LENGTH} numbers, got {len(state)}")
         v = [float(s) for s in state]
-        phase = int(v[0])
-        if phase not in (PREPARE, THROW, FLIGHT, BALANCE) or v[0] != phase or v[1] not in (-1.0, 0.0, 1.0):
-            raise ValueError(f"not a learned-throw state: phase {v[0]!r}, side {v[1]!r}")
-        self.phase, self.side = phase, v[1]
-        (self.rate2, self.thrown_rate2, self.last_rate2, self.last_y, self.t0, self.p0,
-         self.prev_omega_b) = v[2:9]
-        self.attempts = int(v[9])
-        i = 10
-        self.pi = tuple(v[i:i + n])
-        i += n
-        self.K = tuple(v[i:i + 4])
-        i += 4
-        self.normal = v[i:i + n * n]
-        i += n * n
-        self.rhs = v[i:i + n]
-        i += n
-        prev = tuple(v[i:i + 4])
-        self.prev_x = None if any(math.isnan(p) for p in prev) else prev
-        self.prev_t, self.prev_tau = v[i + 4], v[i + 5]
-
-
-STATE_LENGTH = 10 + N_CONSTANTS + 4 + N_CONSTANTS * N_CONSTANTS + N_CONSTANTS + 4 + 2
+        phase = int(v[PHASE])
+        if phase not in (PREPARE, THROW, FLIGHT, BALANCE) or v[PHASE] != phase or v[SIDE] not in (-1.0, 0.0, 1.0):
+            raise ValueError(f"not a learned-throw state: phase {v[PHASE]!r}, side {v[SIDE]!r}")
+        self.state[:] = v

@@ -7,7 +7,9 @@ from typing import NamedTuple
 
 from plant.tolerances import RATIO_TOL
 
+from . import kernels
 from .discretize import converter_armature_transition
+from .kernels import DriveConstants
 from .params import MotorParams
 
 _STATE_LEN = 9
@@ -60,19 +62,13 @@ class DCMotorDrive:
     def __init__(self, params: MotorParams):
         self.params = params
         p = params
-        self._R = p.R
-        self._R_a = p.R_a
-        self._phi_m = p.phi_m
-        self._k = p.k
-        self._K_p = p.K_p
-        self._K_i = p.K_p * p.T_s / p.T_i
-        self._I_max = p.I_max
-        self._V_batt = p.V_batt
-        self._T_s = p.T_s
-        self._current_mode = p.control_mode == "current"
-        self._ff = 1.0 if p.feed_forward else 0.0
         decay = math.exp(-p.T_s / p.T_sigma)
-        self._band_gain = decay / (1.0 - decay)
+        #: the kernels' constants of this drive (motor.kernels)
+        self.constants = DriveConstants(
+            R=p.R, R_a=p.R_a, phi_m=p.phi_m, k=p.k, K_p=p.K_p, K_i=p.K_p * p.T_s / p.T_i, I_max=p.I_max,
+            V_batt=p.V_batt, current_mode=1.0 if p.control_mode == "current" else 0.0,
+            ff=1.0 if p.feed_forward else 0.0, band_gain=decay / (1.0 - decay))
+        self._T_s = p.T_s
         self._transitions: dict[tuple[int, int], tuple[float, ...]] = {}
         self.reset()
 
@@ -81,11 +77,12 @@ class DCMotorDrive:
         """Time 0, zero current, converter at the induced voltage of omega_p (clipped to ±V_batt)."""
         self._n = 0  # completed sample intervals
         self._p, self._q = 0, 1  # phase within the interval, p/q of T_s
-        self._omega_m = self._R * omega_p
-        e = self._phi_m * self._omega_m
-        self._v = min(max(e, -self._V_batt), self._V_batt)
+        D = self.constants
+        self._omega_m = D.R * omega_p
+        e = D.phi_m * self._omega_m
+        self._v = min(max(e, -D.V_batt), D.V_batt)
         self._i = 0.0
-        self._x = self._v - self._ff * e if self._current_mode else 0.0
+        self._x = self._v - D.ff * e if D.current_mode else 0.0
         self._v_cmd = self._v
         self._i_ref = 0.0
 
@@ -117,7 +114,7 @@ class DCMotorDrive:
     @property
     def tau(self) -> float:
         """Pendulum torque R*(phi_m*i_a - k*omega_m), Eq. 2.3 and 2.6. [N m]"""
-        return self._R * (self._phi_m * self._i - self._k * self._omega_m)
+        return kernels.torque(self.constants, self._i, self._omega_m)
 
     @property
     def i_a(self) -> float:
@@ -164,22 +161,19 @@ class DCMotorDrive:
             tau [N m], i_a [A] and v_a [V] at the end of the step.
         """
         num, den = self.step_ratio(h)
-        self._omega_m = w_m = self._R * omega_p
-        i_ref = tau_ref / (self._R * self._phi_m)
-        self._i_ref = min(max(i_ref, -self._I_max), self._I_max)
-        e = self._phi_m * w_m
+        D = self.constants
+        self._omega_m = w_m = D.R * omega_p
+        self._i_ref = kernels.current_reference(D, tau_ref)
+        e = D.phi_m * w_m
 
         q = self._q if den == 1 else math.lcm(self._q, den)
         p = self._p * (q // self._q)
         remaining = num * (q // den)
         while remaining:
             if p == 0:
-                self._sample(e)
+                self._v_cmd, self._x = kernels.command(D, self._i_ref, self._i, self._x, self._v, e)
             seg = min(remaining, q - p)
-            a_vv, b_v, a_iv, a_ii, b_i, c_i = self._transition(seg, q)
-            v, i, u = self._v, self._i, self._v_cmd
-            self._v = a_vv * v + b_v * u
-            self._i = a_iv * v + a_ii * i + b_i * u + c_i * e
+            self._v, self._i = kernels.advance(*self._transition(seg, q), self._v, self._i, self._v_cmd, e)
             p += seg
             remaining -= seg
             if p == q:
@@ -210,6 +204,18 @@ class DCMotorDrive:
             f"of T_s = {self._T_s!r} s"
         )
 
+    def step_constants(self, h: float) -> DriveConstants:
+        """The constants of ``motor.kernels.step`` for steps of h: the transition over h or T_s and the
+        step's samples and phases (ValueError if h is neither m·T_s nor T_s/m)."""
+        samples, phases = self.step_ratio(h)
+        a_vv, b_v, a_iv, a_ii, b_i, c_i = self._transition(1, phases)
+        return self.constants._replace(a_vv=a_vv, b_v=b_v, a_iv=a_iv, a_ii=a_ii, b_i=b_i, c_i=c_i,
+                                       samples=float(samples), phases=float(phases))
+
+    def step_state(self) -> tuple:
+        """The state as ``motor.kernels.step`` takes it, at a sample instant."""
+        return (0, self._v, self._i, self._x, self._v_cmd, self._i_ref, self._omega_m)
+
     def _transition(self, seg: int, q: int) -> tuple[float, ...]:
         """Cached exact transition over seg/q of T_s."""
         g = math.gcd(seg, q)
@@ -221,21 +227,3 @@ class DCMotorDrive:
             coeffs = converter_armature_transition(p.R_a, p.L_a, p.T_sigma, dt)
             self._transitions[key] = coeffs
         return coeffs
-
-    def _sample(self, e: float) -> None:
-        """Controller sample at an instant n*T_s: set the held voltage command."""
-        ff = self._ff * e
-        if self._current_mode:
-            err = self._i_ref - self._i
-            u = self._K_p * err + self._x + ff
-        else:
-            u = self._R_a * self._i_ref + ff  # Eq. 2.19
-        # keep v inside e ± R_a*I_max at the next sample (current limit)
-        hi = e + self._R_a * self._I_max
-        lo = e - self._R_a * self._I_max
-        v = self._v
-        u_sat = min(max(u, lo + (lo - v) * self._band_gain), hi + (hi - v) * self._band_gain)
-        u_sat = min(max(u_sat, -self._V_batt), self._V_batt)
-        if self._current_mode:
-            self._x += self._K_i * err + (u_sat - u)  # back-calculation, tracking time T_s
-        self._v_cmd = u_sat

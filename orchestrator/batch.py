@@ -16,35 +16,26 @@ of the modules compiled into it changes (numba itself watches only this file).
 
 from __future__ import annotations
 
-import hashlib
 import math
-import sys
 import time
-from pathlib import Path
 
-import numba
 import numpy as np
 
-import controller.params
-import controller.sensors
-import controller.supervisor
-import motor.drive
-import plant.limits
-import plant.simulator
-import plant.tolerances
-from controller import batch as cb
-from motor import batch as mb
-from plant import batch as pb
+from controller import laws, throw
+from controller import sensors as sk
+from controller.sampling import sample_range
+from controller.supervisor import strategy_law
+from motor import kernels as mk
+from plant import kernels as pk
+from plant.kernel import kernel
 from plant.limits import LIMIT_MODELS
 from plant.tolerances import TIME_TOL
 
+from . import engine
 from .direct import RECORD_DTYPE, Setup, build
 from .sweeps import BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW
 from .sweeps import RESULT_FIELDS as SWEEP_FIELDS
 
-#: the modules whose functions and constants the compiled engine holds
-COMPILED_MODULES = (pb, cb, mb, plant.limits, plant.simulator, plant.tolerances, controller.params,
-                    controller.sensors, controller.supervisor, motor.drive, sys.modules[__name__])
 #: sweeps' criterion of a balanced run (an argument of the engine, not compiled in)
 CRITERION = np.array([BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW])
 
@@ -59,6 +50,11 @@ N_RESULTS = len(RESULT_FIELDS)
 RAD_TO_DEG = 180.0 / math.pi
 
 
+def record_dtype(constants_type) -> np.dtype:
+    """The structured dtype of a kernels' named tuple of floats: one field per name."""
+    return np.dtype([(name, "f8") for name in constants_type._fields])
+
+
 class Batch:
     """The packed numbers of N setups (one row each)."""
 
@@ -67,11 +63,11 @@ class Batch:
         self.n = n
         self.ints = np.zeros((n, 12), dtype=np.int64)
         self.reals = np.zeros((n, X0 + 4))
-        self.plant = np.zeros((n, pb.N_CONSTANTS))
-        self.controller = np.zeros((n, cb.N_CONSTANTS))
-        self.drive = np.zeros((n, mb.N_CONSTANTS))
+        self.plant = np.zeros(n, record_dtype(pk.PlantConstants))
+        self.controller = np.zeros(n, record_dtype(laws.ControllerConstants))
+        self.drive = np.zeros(n, record_dtype(mk.DriveConstants))
         self.drive_state = np.zeros((n, 7))
-        self.sensors = np.zeros((n, cb.N_SENSOR_CONSTANTS))
+        self.sensors = np.zeros(n, record_dtype(sk.SensorConstants))
         for i, setup in enumerate(setups):
             self._pack(i, setup)
         self.rows = int(np.max(self.ints[:, N_STEPS] // self.ints[:, N_OUT] + 1)) if n else 0
@@ -85,22 +81,33 @@ class Batch:
                         b.n_sens)
         d = setup.disturbance
         self.reals[i] = (b.h, dt, h_ctrl, d.magnitude, d.start, d.duration, *b.plant.x)
-        self.plant[i] = pb.plant_constants(b.plant)
-        self.controller[i] = cb.constants(b.controller)
+        self.plant[i] = b.plant.constants
+        if b.controller.params.strategy not in STRATEGIES_COMPILED:
+            raise ValueError(f"the batch engine has no strategy {b.controller.params.strategy!r}; run it with "
+                             "engine scalar")
+        self.controller[i] = b.controller.constants
         if b.drive is not None:
-            self.drive[i] = mb.constants(b.drive, b.n_motor * b.h)
-            self.drive_state[i] = mb.initial_state(b.drive)
+            self.drive[i] = b.drive.step_constants(b.n_motor * b.h)
+            self.drive_state[i] = b.drive.step_state()
         if b.sensors is not None:
-            self.sensors[i] = cb.sensor_constants(b.sensors)
+            self.sensors[i] = b.sensors.constants
+
+    def row(self, i: int) -> tuple:
+        """The arguments of ``run_one`` for trajectory i as Python numbers and named tuples (the uncompiled
+        engine's, which runs fastest on them)."""
+        return (tuple(self.ints[i].tolist()), tuple(self.reals[i].tolist()),
+                pk.PlantConstants(*self.plant[i].tolist()), laws.ControllerConstants(*self.controller[i].tolist()),
+                mk.DriveConstants(*self.drive[i].tolist()), tuple(self.drive_state[i].tolist()),
+                sk.SensorConstants(*self.sensors[i].tolist()))
 
 
-@pb.inline
+@kernel
 def _wrap_deg(angle_deg):
     w = np.remainder(angle_deg + 180.0, 360.0) - 180.0
     return 180.0 if w == -180.0 else w
 
 
-@pb.inline
+@kernel
 def _evaluate_row(x, angle_tol, rate_tol):
     """(θb, θp) in degrees wrapped to (−180°, 180°], and whether the row meets the balanced criterion."""
     final_b, final_p = _wrap_deg(x[0] * RAD_TO_DEG), _wrap_deg(x[1] * RAD_TO_DEG)
@@ -108,13 +115,13 @@ def _evaluate_row(x, angle_tol, rate_tol):
     return final_b, final_p, inside
 
 
-@pb.inline
+@kernel
 def _peak(peak, value):
     """max(peak, |value|), NaN once either is NaN (numpy's max over the rows)."""
     return math.nan if math.isnan(value) or math.isnan(peak) else max(peak, abs(value))
 
 
-@pb.inline
+@kernel
 def _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a):
     trace[r, 0], trace[r, 1], trace[r, 2] = t, x[0] * RAD_TO_DEG, x[1] * RAD_TO_DEG
     trace[r, 3], trace[r, 4] = x[2], x[3]
@@ -122,8 +129,8 @@ def _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a):
     trace[r, 9], trace[r, 10], trace[r, 11], trace[r, 12] = at_b, at_p, i_a, v_a
 
 
-@pb.jit
-def _run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
+@kernel
+def run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
     """One trajectory (direct.run_blocks); writes its evaluation into ``result``; returns (status, rows)."""
     lm, n_steps, n_plant, n_motor, n_ctrl, n_out, n_sub = I[LM], I[N_STEPS], I[N_PLANT], I[N_MOTOR], I[N_CTRL], \
         I[N_OUT], I[N_SUB]
@@ -136,14 +143,17 @@ def _run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
     i_a = v_a = 0.0
     mode, engaged, n_next = 0, False, 0
     peak_tau = peak_i = 0.0
-    last_out, r, status = -1, 0, pb.OK
+    last_out, r, status = -1, 0, pk.OK
     t_last = 0.0
     final_b = final_p = math.nan
     angle_tol, rate_tol, window = criterion[0], criterion[1], criterion[2]
     late_from = ((n_steps // n_out) * n_out) * h - window - TIME_TOL   # the rows of the last window
     late_b = late_p = 0.0
     x_sampled, steady_control = x, False
-    sensed, ring = cb.sensor_initial_state(S)
+    sensed, ring = sk.initial_state(S), np.zeros((int(S.delay) + 1, 4))
+    memory = np.zeros(throw.STATE_LENGTH if C.strategy == laws.LEARNED_THROW else 0)
+    if C.strategy == laws.LEARNED_THROW:
+        throw.reset(C, memory)
     n_sens_next = 0
     seen = x
     pulse_end = X[D_START] + X[D_DUR] - TIME_TOL if X[D_DUR] > 0.0 and X[D_MAG] != 0.0 else -math.inf
@@ -153,22 +163,30 @@ def _run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
             if not has_sensors:
                 seen = x
             elif k % n_sens == 0:
-                sensed, n_sens_next = cb.sensor_do_step(S, t, n_sens * h, x, sensed, ring, n_sens_next)
+                n_first, n_end = sample_range(S.sample_period, t, n_sens * h, n_sens_next)
+                for n in range(n_first, n_end):
+                    sensed = sk.measure(S, n, x, sensed, ring)
+                n_sens_next = max(n_sens_next, n_end)
                 seen = sensed[0]
             if k % n_ctrl == 0:
                 engaged_before = engaged
-                tau_ref, mode, engaged, n_next, samples = cb.do_step(C, t, h_ctrl, seen, tau_ref, mode, engaged,
-                                                                     n_next)
+                n_first, n_end = sample_range(C.sample_period, t, h_ctrl, n_next)
+                for n in range(n_first, n_end):
+                    tau, mode, engaged = strategy_law(C, memory, n * C.sample_period, seen, engaged)
+                    tau_ref = laws.limited(C, tau)
+                    if math.isnan(tau_ref):
+                        break
+                n_next = max(n_next, n_end)
                 if math.isnan(tau_ref):
-                    status = pb.NONFINITE
+                    status = pk.NONFINITE
                     break
-                if samples:
+                if n_end > n_first:
                     x_sampled, steady_control = x, engaged == engaged_before
             if not has_drive:
                 tau = tau_ref
             elif k % n_motor == 0:
-                drive = mb.step(D, drive, tau_ref, x[3])
-                tau, i_a, v_a = mb.torque(D, drive), drive[2], drive[1]
+                drive = mk.step(D, drive, tau_ref, x[3])
+                tau, i_a, v_a = mk.torque(D, drive[2], drive[6]), drive[2], drive[1]
         tau_d = X[D_MAG] if X[D_DUR] > 0.0 and X[D_START] - TIME_TOL <= t < X[D_START] + X[D_DUR] - TIME_TOL \
             else 0.0
         if k % n_out == 0:
@@ -184,13 +202,15 @@ def _run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
             r += 1
         if k < n_steps and k % n_plant == 0:
             x_before, at_before = x, (at_b, at_p)
-            status, x, at_b, at_p = pb.step(P, lm, x, at_b, at_p, n_sub, dt, tau, tau_d)
-            if status != pb.OK:
+            status, x, at_b, at_p = pk.step(P, lm, x, at_b, at_p, n_sub, dt, tau, tau_d)
+            if status != pk.OK:
                 break
-            if (not has_drive and not has_sensors and steady_control and t >= pulse_end and x == x_before
+            if (not has_drive and not has_sensors and not memory.size and steady_control and t >= pulse_end
+                    and x == x_before
                     and x == x_sampled and (at_b, at_p) == at_before):
                 # a fixed point: the links rest (on their limits) under a torque that the same state gives
-                # again, so every later step repeats this one exactly; the remaining rows equal this row
+                # again (a law without memory), so every later step repeats this one exactly; the remaining rows
+                # equal this row
                 rows_end = n_steps // n_out + 1
                 if r < rows_end:
                     final_b, final_p, inside = _evaluate_row(x, angle_tol, rate_tol)
@@ -204,7 +224,7 @@ def _run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
                     t_last = ((rows_end - 1) * n_out) * h
                     r = rows_end
                 break
-    if status != pb.OK:
+    if status != pk.OK:
         result[0] = 0
         for j in range(1, N_RESULTS):
             result[j] = math.nan
@@ -221,44 +241,44 @@ def _run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
     return status, r
 
 
-@numba.njit(cache=True, error_model="numpy", nogil=True)
-def _run_all(ints, reals, plant, controller, drive, drive_state, sensors, criterion, results, status, rows, traces,
-             keep):
+@kernel
+def run_all(ints, reals, plant, controller, drive, drive_state, sensors, criterion, results, status, rows, traces,
+            keep):
+    """``run_one`` for every trajectory, on the packed arrays (the compiled engine's entry)."""
     for i in range(ints.shape[0]):
-        status[i], rows[i] = _run_one(ints[i], reals[i], plant[i], controller[i], drive[i], drive_state[i],
-                                      sensors[i], criterion, results[i], traces[i if keep else 0], keep)
+        status[i], rows[i] = run_one(ints[i], reals[i], plant[i], controller[i], drive[i], drive_state[i],
+                                     sensors[i], criterion, results[i], traces[i if keep else 0], keep)
 
 
-def _drop_stale_cache() -> None:
-    """Empty numba's cache of the engine unless it was compiled from the sources as they are now."""
-    digest = hashlib.sha256(b"".join(Path(m.__file__).read_bytes() for m in COMPILED_MODULES)).hexdigest()
-    cache = _run_all._cache
-    if cache.cache_path is None:
+#: The strategies the batch engine runs; the others (optimal_tracking) run on the scalar path only.
+STRATEGIES_COMPILED = ("lqr", "lai", "kobayashi", "pfl_pd", "pfl_lqr", "learned_throw")
+#: whether the engine's first call in this process has compiled or loaded it
+_ready = False
+
+
+def prepare(announce=print) -> None:
+    """Compile the engine (or load its cached build) now, saying so when it compiles: the first use in a
+    process, before any Dask worker starts. Without numba, nothing to do."""
+    global _ready
+    if _ready or not engine.available():
+        _ready = True
         return
-    stamp = Path(cache.cache_path) / "batch.sources.sha256"
-    try:
-        if stamp.read_text() == digest:
-            return
-    except OSError:
-        pass
-    cache.flush()
-    try:
-        stamp.write_text(digest)
-    except OSError:
-        pass
+    function = engine.compiled(run_all)
+    if not engine.cached(function):
+        announce("compiling the batch engine, once: about a minute")
+    simulate_batch([Setup(stop_time=1e-3)], compiled=True)
+    _ready = True
 
 
-_drop_stale_cache()
-
-
-def simulate_batch(setups: list[Setup], traces: bool = False):
+def simulate_batch(setups: list[Setup], traces: bool = False, compiled: bool | None = None):
     """Run the setups; returns (results, traces).
 
     results: a structured array, one row per setup, of ``RESULT_FIELDS`` (``sweeps.evaluate``'s
     numbers) and ``status`` (0 ran to the end; 1 more limit events in a sub-step than the plant
     allows, 2 a non-finite torque or state: the errors the scalar path raises; its numbers are
     then NaN and balanced 0). traces: with ``traces``, a list of RECORD_DTYPE arrays (the rows
-    ``simulate_direct`` returns; up to the error for a run that stopped), else None.
+    ``simulate_direct`` returns; up to the error for a run that stopped), else None. ``compiled``: numba's
+    build (the default when numba is installed) or the same kernels as Python, to the same bits.
     """
     batch = Batch(setups)
     n = batch.n
@@ -266,8 +286,16 @@ def simulate_batch(setups: list[Setup], traces: bool = False):
     status = np.zeros(n, dtype=np.int64)
     rows = np.zeros(n, dtype=np.int64)
     kept = np.zeros((n if traces else 1, batch.rows if traces else 1, len(RECORD_DTYPE.names)))
-    _run_all(batch.ints, batch.reals, batch.plant, batch.controller, batch.drive, batch.drive_state, batch.sensors,
-             CRITERION, results, status, rows, kept, traces)
+    if compiled is None:
+        compiled = engine.available()
+    if compiled:
+        if n:
+            engine.compiled(run_all)(batch.ints, batch.reals, batch.plant, batch.controller, batch.drive,
+                                     batch.drive_state, batch.sensors, CRITERION, results, status, rows, kept,
+                                     traces)
+    else:
+        for i in range(n):
+            status[i], rows[i] = run_one(*batch.row(i), CRITERION, results[i], kept[i if traces else 0], traces)
     table = np.zeros(n, dtype=[(f, "i4" if f == "balanced" else "f8") for f in RESULT_FIELDS] + [("status", "i4")])
     for j, f in enumerate(RESULT_FIELDS):
         table[f] = results[:, j]
@@ -285,10 +313,8 @@ def simulate_batch(setups: list[Setup], traces: bool = False):
 
 def main() -> int:
     """Compile the engine (or load it from the cache) and say how long it took."""
-    from .scenario import load_scenario
-
     t0 = time.perf_counter()
-    simulate_batch([load_scenario("fig4_04_1khz").to_setup()])
+    prepare()
     print(f"batch engine ready in {time.perf_counter() - t0:.1f} s")
     return 0
 

@@ -163,9 +163,9 @@ def run_batch(scenario: Scenario, points: Sequence[Sequence[str]]) -> list[dict[
 
 
 def batch_compiles(scenario: Scenario) -> bool:
-    """Whether the batch engine has the scenario's control strategy (``controller.batch.STRATEGIES_COMPILED``);
+    """Whether the batch engine has the scenario's control strategy (``batch.STRATEGIES_COMPILED``);
     sweeps of the others run on the scalar engine."""
-    from controller.batch import STRATEGIES_COMPILED
+    from .batch import STRATEGIES_COMPILED
 
     setup = scenario.to_setup()
     return setup.controller.strategy in STRATEGIES_COMPILED

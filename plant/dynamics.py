@@ -13,6 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import kernels
 from .params import PlantParams
 
 
@@ -35,24 +36,22 @@ class Acrobot:
     the matrix methods serve linearisation, controllers and tests.
     """
 
-    __slots__ = ("params", "_m11_0", "_m12_0", "_m22", "_h", "_gb", "_gp")
+    __slots__ = ("params", "constants")
 
     def __init__(self, params: PlantParams | None = None) -> None:
         p = params if params is not None else PlantParams()
         self.params = p
         J, R = p.J_rotor, p.gear_ratio
-        # M(θ) of Eq. 3.11 = constant part + 2h·cosθp (m11) and h·cosθp (m12), plus the rotor.
-        self._m11_0 = p.I_b + p.I_p + p.m_b * p.r_b**2 + p.m_p * p.l**2 + p.m_p * p.r_p**2 + J
-        self._m12_0 = p.I_p + p.m_p * p.r_p**2 + J * R
-        self._m22 = p.I_p + p.m_p * p.r_p**2 + J * R * R
-        self._h = p.m_p * p.r_p * p.l
-        self._gb = (p.m_b * p.r_b + p.m_p * p.l) * p.g
-        self._gp = p.m_p * p.r_p * p.g
-
-    @property
-    def constants(self) -> AcrobotConstants:
-        """The model's constants (Eq. 3.9c, 3.11), for the forms of the equations that cannot call it."""
-        return AcrobotConstants(self._m11_0, self._m12_0, self._m22, self._h, self._gb, self._gp)
+        #: the model's constants (Eq. 3.9c, 3.11), as the kernels take them: M(θ) of Eq. 3.11 = constant part
+        #: + 2h·cosθp (m11) and h·cosθp (m12), plus the rotor
+        self.constants = AcrobotConstants(
+            m11_0=p.I_b + p.I_p + p.m_b * p.r_b**2 + p.m_p * p.l**2 + p.m_p * p.r_p**2 + J,
+            m12_0=p.I_p + p.m_p * p.r_p**2 + J * R,
+            m22=p.I_p + p.m_p * p.r_p**2 + J * R * R,
+            h=p.m_p * p.r_p * p.l,
+            gb=(p.m_b * p.r_b + p.m_p * p.l) * p.g,
+            gp=p.m_p * p.r_p * p.g,
+        )
 
     # ----- matrix form, Eq. 3.8-3.11 -------------------------------------------------
     def mass_matrix(self, theta_p: float) -> np.ndarray:
@@ -62,8 +61,7 @@ class Acrobot:
 
     def mass_terms(self, theta_p: float) -> tuple[float, float, float]:
         """(m11, m12, m22) of Eq. 3.11. [kg m²]"""
-        c = math.cos(theta_p)
-        return self._m11_0 + 2.0 * self._h * c, self._m12_0 + self._h * c, self._m22
+        return kernels.mass_terms(self.constants, theta_p)
 
     def coriolis_matrix(self, theta_p: float, omega_b: float, omega_p: float) -> np.ndarray:
         """Coriolis and centrifugal matrix C(θ, θ̇), Eq. 3.9b. [kg m²/s]
@@ -79,7 +77,7 @@ class Acrobot:
         -------
         ndarray, shape (2, 2)
         """
-        hs = self._h * math.sin(theta_p)
+        hs = self.constants.h * math.sin(theta_p)
         return np.array([[-2.0 * hs * omega_p, -hs * omega_p], [hs * omega_b, 0.0]])
 
     def gravity_vector(self, theta_b: float, theta_p: float) -> np.ndarray:
@@ -94,8 +92,9 @@ class Acrobot:
         -------
         ndarray, shape (2,)
         """
+        gb, gp = self.constants.gb, self.constants.gp
         s_bp = math.sin(theta_b + theta_p)
-        return np.array([-self._gb * math.sin(theta_b) - self._gp * s_bp, -self._gp * s_bp])
+        return np.array([-gb * math.sin(theta_b) - gp * s_bp, -gp * s_bp])
 
     def gravity_jacobian(self, theta_b: float, theta_p: float) -> np.ndarray:
         """∂G/∂θ, Eq. 3.27c at θ = 0. [N m/rad]
@@ -109,19 +108,13 @@ class Acrobot:
         -------
         ndarray, shape (2, 2)
         """
+        gb, gp = self.constants.gb, self.constants.gp
         c_bp = math.cos(theta_b + theta_p)
-        return np.array(
-            [[-self._gb * math.cos(theta_b) - self._gp * c_bp, -self._gp * c_bp], [-self._gp * c_bp, -self._gp * c_bp]]
-        )
+        return np.array([[-gb * math.cos(theta_b) - gp * c_bp, -gp * c_bp], [-gp * c_bp, -gp * c_bp]])
 
     def bias_forces(self, x) -> tuple[float, float]:
         """(C(θ,θ̇)θ̇ + G(θ)) as two scalars, Eq. 3.9b-c. [N m]"""
-        theta_b, theta_p, omega_b, omega_p = x
-        hs = self._h * math.sin(theta_p)
-        s_bp = math.sin(theta_b + theta_p)
-        n1 = -hs * (2.0 * omega_b * omega_p + omega_p * omega_p) - self._gb * math.sin(theta_b) - self._gp * s_bp
-        n2 = hs * omega_b * omega_b - self._gp * s_bp
-        return n1, n2
+        return kernels.bias_forces(self.constants, x)
 
     def accelerations(self, x, tau: float, tau_d: float = 0.0) -> tuple[float, float]:
         """Free accelerations (θ̈b, θ̈p) = M⁻¹([τd, τ] − Cθ̇ − G), Eq. 3.10 with Eq. 4.34's τd. [rad/s²]
@@ -140,12 +133,7 @@ class Acrobot:
         tuple of float
             (θ̈b, θ̈p) [rad/s²].
         """
-        m11, m12, m22 = self.mass_terms(x[1])
-        n1, n2 = self.bias_forces(x)
-        f1 = tau_d - n1
-        f2 = tau - n2
-        det = m11 * m22 - m12 * m12
-        return (m22 * f1 - m12 * f2) / det, (m11 * f2 - m12 * f1) / det
+        return kernels.accelerations(self.constants, x, tau, tau_d)
 
     def derivative(self, x, tau: float, tau_d: float = 0.0) -> tuple[float, float, float, float]:
         """ẋ = f(x, τ), Eq. 3.18.
@@ -174,16 +162,16 @@ class Acrobot:
 
     def potential_energy(self, x) -> float:
         """U, Eq. 3.3b. [J]"""
-        return self._gb * math.cos(x[0]) + self._gp * math.cos(x[0] + x[1])
+        return self.constants.gb * math.cos(x[0]) + self.constants.gp * math.cos(x[0] + x[1])
 
     def energy(self, x) -> float:
         """E = T + U, Eq. 4.1 (with θ̇b squared, see docs/errata.md). [J]"""
-        return self.kinetic_energy(x) + self.potential_energy(x)
+        return kernels.energy(self.constants, x)
 
     @property
     def upright_energy(self) -> float:
         """E0 = U at θ = 0, the energy of the upright equilibrium (Sec. 4.1.2). [J]"""
-        return self._gb + self._gp
+        return kernels.upright_energy(self.constants)
 
     # ----- expanded differential equations, Eq. 3.19-3.20 and 4.34 -------------------
     def j_tot(self, theta_p: float) -> float:
@@ -225,11 +213,11 @@ class Acrobot:
         s_bp = math.sin(theta_b + theta_p)
         k_bt = 1.0 + lr * c
         return {
-            "T_bc": self._h * s * (sum2 + lr * c * wb * wb),
+            "T_bc": self.constants.h * s * (sum2 + lr * c * wb * wb),
             "T_bg": p.g * p.m_p * p.l * (gb_ratio * math.sin(theta_b) - c * s_bp),
             "T_btau": -k_bt * tau,
             "T_bd": tau_d,
-            "T_pc": -self._h * s * (sum2 + (mass_ratio + lr * lr) * wb * wb + lr * c * (wb * wb + sum2)),
+            "T_pc": -self.constants.h * s * (sum2 + (mass_ratio + lr * lr) * wb * wb + lr * c * (wb * wb + sum2)),
             "T_pg": -p.g
             * p.m_p
             * p.l
@@ -259,10 +247,7 @@ class Acrobot:
         -------
         float
         """
-        m11, m12, m22 = self.mass_terms(x[1])
-        n1, n2 = self.bias_forces(x)
-        ratio = m12 / m11
-        return (m22 - m12 * ratio) * u + n2 - ratio * n1
+        return kernels.pfl_torque(self.constants, x, u)
 
     def pfl_torque_expanded(self, x, u: float) -> float:
         """The same torque in the thesis's expanded form, Eq. 3.21 / 4.33: (J_tot·u − T_pc − T_pg)/K_pτ.

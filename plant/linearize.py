@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import kernels
 from .dynamics import Acrobot
 
 
@@ -12,10 +13,16 @@ def linearize_upright(model: Acrobot) -> tuple[np.ndarray, np.ndarray]:
 
     Eq. 3.28a prints A(4,2) with the wrong sign; this is the derived value (docs/errata.md).
     """
-    M_inv = np.linalg.inv(model.mass_matrix(0.0))
+    return linearize_constants(model.constants)
+
+
+def linearize_constants(P) -> tuple[np.ndarray, np.ndarray]:
+    """``linearize_upright`` for the constants P (``AcrobotConstants``), e.g. an identified model's."""
+    m11, m12, m22 = kernels.mass_terms(P, 0.0)
+    M_inv = np.linalg.inv(np.array([[m11, m12], [m12, m22]]))
     A = np.zeros((4, 4))
     A[0:2, 2:4] = np.eye(2)
-    A[2:4, 0:2] = -M_inv @ model.gravity_jacobian(0.0, 0.0)
+    A[2:4, 0:2] = M_inv @ np.array([[P.gb + P.gp, P.gp], [P.gp, P.gp]])   # −M⁻¹∂G/∂θ at θ = 0
     B = np.zeros((4, 1))
     B[2:4, 0] = M_inv @ np.array([0.0, 1.0])
     return A, B

@@ -120,3 +120,63 @@ def test_a_run_the_model_stops_is_an_error_row_in_both_engines():
     assert math.isnan(scalar["peak_tau"]) and math.isnan(batch[0]["peak_tau"])
     scalar_ok = sweeps.run_point(scenario, [])
     assert batch[1] == pytest.approx(scalar_ok, nan_ok=True, rel=0, abs=0)
+
+
+def _perturbed(scenario, n, seed, spread=0.1):
+    """n seeded plants within ±spread of Table 2.1 (the five parameters), the controller's model nominal."""
+    from plant import PlantParams
+
+    rng = np.random.default_rng(seed)
+    nominal = PlantParams()
+    points = []
+    for _ in range(n):
+        factors = rng.uniform(1.0 - spread, 1.0 + spread, 5)
+        points.append([f"plant.{name}={float(getattr(nominal, name) * f)!r}"
+                       for name, f in zip(("m_b", "m_p", "r_b", "r_p", "l"), factors, strict=True)]
+                      + [f"controller.{name}={getattr(nominal, name)!r}" for name in ("m_b", "m_p", "r_b", "r_p", "l")])
+    return points
+
+
+def test_the_learned_throw_on_the_batch_engine_repeats_the_scalar_path():
+    """Throws, flights, identifications and LQR redesigns (numba.objmode) of seeded ±10 % plants, to the last bit."""
+    scenario = load_scenario("swingup")
+    scenario.stop_time = 2.5
+    table, traces, worst = _compare(scenario, [[]] + _perturbed(scenario, 5, seed=11))
+    assert worst == 0.0
+    assert set(table["status"]) == {0}
+    assert max(t["mode"].max() for t in traces) == 3, "a catch: the LQR balances in some run"
+
+
+def test_compiled_and_uncompiled_engines_agree_bit_for_bit():
+    """The same kernels as numba's build and as Python: every strategy, the drive, the sensors, a push."""
+    setups = []
+    for name, extra in (("fig4_04_1khz", ["disturbance.magnitude=3.0", "disturbance.start=0.1",
+                                          "disturbance.duration=0.05"]),
+                        ("fig4_11_1khz", ["plant.limit_model=2"]), ("fig4_14_1khz", []), ("fig4_29_1khz", []),
+                        ("fig4_23_1khz", ["controller.pfl_inertia=2"]), ("default", ["controller.strategy=4"]),
+                        ("swingup", [])):
+        scenario = load_scenario(name)
+        scenario.stop_time = 0.6
+        setups.append(scenario.with_set(extra).to_setup())
+    noisy = load_scenario("default_sensors").with_set(["sensors.imu_noise_deg=0.1", "sensors.seed=3",
+                                                       "sensors.rate_estimator=3", "sensors.delay=2",
+                                                       "sensors.pot_resolution_deg=0.1", "sensors.imu_drift=0.001"])
+    noisy.stop_time = 0.6
+    setups.append(noisy.to_setup())
+    compiled, compiled_traces = simulate_batch(setups, traces=True, compiled=True)
+    python, python_traces = simulate_batch(setups, traces=True, compiled=False)
+    assert compiled.tobytes() == python.tobytes()
+    for a, b in zip(compiled_traces, python_traces, strict=True):
+        assert a.tobytes() == b.tobytes()
+
+
+def test_the_build_is_keyed_by_the_kernels_code_not_their_docstrings():
+    from orchestrator import engine
+
+    source = 'def f(x):\n    """Doc."""\n    # a comment\n    return x + 1\n'
+    assert engine.code_digest([source]) == engine.code_digest([source.replace("Doc.", "Other doc.")
+                                                               .replace("# a comment", "# another")])
+    assert engine.code_digest([source]) != engine.code_digest([source.replace("x + 1", "x + 2")])
+    build = engine.compiled(__import__("orchestrator.batch", fromlist=["run_all"]).run_all)
+    simulate_batch([load_scenario("fig4_04_1khz").to_setup()])
+    assert engine.cached(build), "the engine's build is in numba's cache, under the kernels' code"

@@ -21,6 +21,11 @@ from plant import Acrobot, linearize_pfl, linearize_upright
 MODEL = Acrobot()
 
 
+def _constants(params):
+    """The laws' constants of a controller with these parameters and MODEL as its model."""
+    return Supervisor(params, MODEL.params).constants
+
+
 def test_lqr_on_eq_3_28_gives_eq_4_16_and_poles_eq_4_17():
     K, poles = upright_lqr(MODEL, q=0.1, r=1.0)
     np.testing.assert_allclose(K.ravel(), [-975.63, -57.24, -227.34, -19.74], atol=0.006)
@@ -104,7 +109,7 @@ def test_lai_law_1_makes_v1_decrease_as_eq_4_8(x):
     def V1(y):
         return 0.5 * (c.k_p1 * y[1] ** 2 + c.k_d1 * y[3] ** 2 + c.k_e1 * (MODEL.energy(y) - E0) ** 2)
 
-    tau = laws.lai_law_1(MODEL, x, c)
+    tau = laws.lai_law_1(_constants(c), x)
     expected = -c.lambda_1 * x[3] * laws.sat(x[3] / c.phi_1)
     assert _lyapunov_rate(MODEL, x, tau, V1) == pytest.approx(expected, rel=1e-5, abs=1e-6)
 
@@ -117,8 +122,8 @@ def test_lai_law_2_makes_v2_decrease_as_eq_4_8d(x):
     def V2(y):
         return 0.5 * (c.k_p2 * y[1] ** 2 + c.k_d2 * y[3] ** 2)
 
-    tau = laws.lai_law_2(MODEL, x, c)
-    _, b_eta = laws.lai_f_b(MODEL, x)
+    tau = laws.lai_law_2(_constants(c), x)
+    _, b_eta = laws.lai_f_b(_constants(c), x)
     expected = -c.k_d2 * b_eta * c.lambda_a * (1 + c.r) * x[3] * laws.sat(x[3] / c.phi_2)
     assert _lyapunov_rate(MODEL, x, tau, V2) == pytest.approx(expected, rel=1e-5, abs=1e-6)
 
@@ -126,7 +131,7 @@ def test_lai_law_2_makes_v2_decrease_as_eq_4_8d(x):
 def test_kobayashi_law_drives_energy_error_down_eq_4_23():
     c = ControllerParams(strategy="kobayashi")
     x = (0.2, -0.3, 0.4, 1.5)
-    tau = laws.kobayashi_law(MODEL, x, c)
+    tau = laws.kobayashi_law(_constants(c), x)
     e_z = MODEL.energy(x) - MODEL.upright_energy
     e_dot = _lyapunov_rate(MODEL, x, tau, MODEL.energy)
     assert e_dot == pytest.approx(-c.mu * e_z * x[3] / (x[3] + c.epsilon), rel=1e-5)
@@ -140,7 +145,7 @@ def test_pfl_pd_gives_the_commanded_pendulum_acceleration(u0_mode):
           "sat": 97.0 * laws.sat((MODEL.energy(x) - MODEL.upright_energy) * x[2]),
           "atan": 700.0 * (105 * math.pi / 180) * math.atan(x[2])}[u0_mode]
     u = -c.kp * x[1] - c.kd * x[3] + u0
-    assert MODEL.accelerations(x, laws.pfl_pd_law(MODEL, x, c))[1] == pytest.approx(u, rel=1e-10)
+    assert MODEL.accelerations(x, laws.pfl_pd_law(_constants(c), x))[1] == pytest.approx(u, rel=1e-10)
 
 
 def test_sat2_readings_bound_the_reference_input_eq_4_48():
@@ -151,10 +156,10 @@ def test_sat2_readings_bound_the_reference_input_eq_4_48():
     for level in (1.0, 2.0):
         sat_c = ControllerParams(u0_mode="sat", u0_limit=level)
         tanh_c = ControllerParams(u0_mode="tanh", u0_limit=level)
-        assert laws.pd_reference(MODEL, x, sat_c) == pytest.approx(97.0 * level * math.copysign(1.0, v))
-        assert laws.pd_reference(MODEL, x, tanh_c) == pytest.approx(97.0 * level * math.tanh(v / level))
+        assert laws.pd_reference(_constants(sat_c), x) == pytest.approx(97.0 * level * math.copysign(1.0, v))
+        assert laws.pd_reference(_constants(tanh_c), x) == pytest.approx(97.0 * level * math.tanh(v / level))
     unsaturated = ControllerParams(u0_mode="sat", u0_limit=1e9)
-    assert laws.pd_reference(MODEL, x, unsaturated) == pytest.approx(97.0 * v)
+    assert laws.pd_reference(_constants(unsaturated), x) == pytest.approx(97.0 * v)
 
 
 def test_listing_inertia_replaces_eq_3_19_j_tot_in_the_pfl_torque_errata_5():
@@ -166,10 +171,11 @@ def test_listing_inertia_replaces_eq_3_19_j_tot_in_the_pfl_torque_errata_5():
     j_listing = p.m_b * p.r_b**2 + p.m_p * p.l * math.sin(x[1]) ** 2
     expected = (j_listing * u - terms["T_pc"] - terms["T_pg"]) / MODEL.k_ptau(x[1])
     c = ControllerParams(pfl_inertia="listing", kp=0.0, kd=0.0, u0_mode="zero")
-    assert laws.pfl_torque(MODEL, x, u, "listing") == pytest.approx(expected, rel=1e-10)
-    assert laws.pfl_torque(MODEL, x, u, "eq3_19") == pytest.approx(MODEL.pfl_torque(x, u), rel=1e-12)
-    assert abs(laws.pfl_torque(MODEL, x, u, "listing") - MODEL.pfl_torque(x, u)) > 0.5, "the two J_tot differ"
-    assert laws.pfl_pd_law(MODEL, x, c) == pytest.approx(laws.pfl_torque(MODEL, x, 0.0, "listing"))
+    listing, exact = _constants(ControllerParams(pfl_inertia="listing")), _constants(ControllerParams())
+    assert laws.pfl_torque(listing, x, u) == pytest.approx(expected, rel=1e-10)
+    assert laws.pfl_torque(exact, x, u) == pytest.approx(MODEL.pfl_torque(x, u), rel=1e-12)
+    assert abs(laws.pfl_torque(listing, x, u) - MODEL.pfl_torque(x, u)) > 0.5, "the two J_tot differ"
+    assert laws.pfl_pd_law(_constants(c), x) == pytest.approx(laws.pfl_torque(listing, x, 0.0))
     with pytest.raises(ValueError, match="pfl_inertia"):
         ControllerParams(pfl_inertia="table")
 
@@ -194,7 +200,7 @@ def test_lai_switches_to_law_2_by_eq_4_19():
     c = ControllerParams(strategy="lai", balance=False)
     s = Supervisor(c)
     low = (math.pi, 0.0, 0.0, 0.0)  # hanging: E − E0 = −2U0 < 0, so the Eq. 4.19 function is negative
-    assert laws.lai_denominator(MODEL, low, c) <= c.zeta
+    assert laws.lai_denominator(_constants(c), low) <= c.zeta
     s.sample(0.0, low)
     assert s.mode == MODE_SWING_UP_2
     s.sample(0.001, (0.3, 0.1, 0.5, 1.0))

@@ -100,7 +100,7 @@ def test_build_is_reproducible_and_staleness(fmu_dir, tmp_path, monkeypatch):
     monkeypatch.setattr(fmus.build, "ROOT", copy)
     assert not is_stale(fmu_dir)
     source = copy / "plant" / "dynamics.py"
-    source.write_text(source.read_text().replace("2.0 * self._h * c", "2.0 * self._h * c ", 1))
+    source.write_text(source.read_text().replace("return kernels.mass_terms(", "return  kernels.mass_terms(", 1))
     assert is_stale(fmu_dir)
 
 

@@ -130,8 +130,7 @@ def test_balance_and_torque_limit_are_explicit_switches(load):
 
 def test_the_integer_options_of_the_pd_reach_the_law_through_the_fmu(load):
     """pfl_inertia 2 (the listings' J_tot) and u0_mode 3 (tanh) set as FMI Integers give the law's torque."""
-    from controller import ControllerParams, laws
-    from plant import Acrobot
+    from controller import ControllerParams, Supervisor, laws
 
     x = {"theta_b": 0.3, "theta_p": 1.0, "omega_b": -0.4, "omega_p": 1.1}
     torques = {}
@@ -139,8 +138,9 @@ def test_the_integer_options_of_the_pd_reach_the_law_through_the_fmu(load):
         f = load("Supervisor").init({"balance": False, "pfl_inertia": inertia, "u0_mode": u0_mode, "u0_limit": 2.0})
         f.set(**x)
         assert f.step(0.0, 1e-3) == 0
-        expected = laws.pfl_pd_law(Acrobot(), tuple(x.values()), ControllerParams(
-            pfl_inertia={1: "eq3_19", 2: "listing"}[inertia], u0_mode={0: "zero", 3: "tanh"}[u0_mode], u0_limit=2.0))
+        expected = laws.pfl_pd_law(Supervisor(ControllerParams(
+            pfl_inertia={1: "eq3_19", 2: "listing"}[inertia], u0_mode={0: "zero", 3: "tanh"}[u0_mode],
+            u0_limit=2.0)).constants, tuple(x.values()))
         torques[inertia, u0_mode] = f.get("tau_ref")
         assert torques[inertia, u0_mode] == pytest.approx(expected, rel=1e-12)
     assert len(set(torques.values())) == 3, "each option changes the torque"

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from plant import Acrobot, BicyclePlant, PlantParams
-from plant.limits import LIMIT_LAWS
+from plant import Acrobot, BicyclePlant, PlantParams, kernels
+from plant.limits import LIMIT_MODELS
 
 #: fixed step (0.1 ms) vs solve_ivp (rtol = atol = 1e-12, events located): crossings are located
 #: inside the sub-step (errors ~1e-11 rad); a release is decided at sub-step starts, up to 0.1 ms
@@ -51,7 +51,7 @@ def test_energy_drift_without_torque_below_1e_8():
 def reference(limit_model, x0, tau, T):
     """Piecewise solve_ivp (rtol 1e-12) with terminal events at the limits and at releases."""
     model = Acrobot()
-    acc_law, _, impact_law = LIMIT_LAWS[limit_model]
+    lm = LIMIT_MODELS[limit_model]
     at = [0, 0]
     x = list(x0)
     for j in (0, 1):
@@ -63,15 +63,15 @@ def reference(limit_model, x0, tau, T):
             break
         # release of resting links whose free acceleration points away
         free = model.accelerations(x, tau)
-        constrained = acc_law(model, x, tau, 0.0, 0, at[1]) if at[0] else None
+        constrained = kernels.limit_accelerations(model.constants, lm, x, tau, 0.0, 0, at[1]) if at[0] else None
         if at[0] and (free if limit_model == "thesis" else constrained)[0] * at[0] < 0:
             at[0] = 0
-        constrained = acc_law(model, x, tau, 0.0, at[0], 0) if at[1] else None
+        constrained = kernels.limit_accelerations(model.constants, lm, x, tau, 0.0, at[0], 0) if at[1] else None
         if at[1] and (free if limit_model == "thesis" else constrained)[1] * at[1] < 0:
             at[1] = 0
 
         def f(_, y, at=tuple(at)):
-            ab, ap = acc_law(model, y, tau, 0.0, *at)
+            ab, ap = kernels.limit_accelerations(model.constants, lm, y, tau, 0.0, *at)
             return [0.0 if at[0] else y[2], 0.0 if at[1] else y[3], ab, ap]
 
         events = []
@@ -85,7 +85,7 @@ def reference(limit_model, x0, tau, T):
                         free_acc = model.accelerations(y, tau)
                         if limit_model == "contact":
                             other = (0, at[1]) if j == 0 else (at[0], 0)
-                            free_acc = acc_law(model, y, tau, 0.0, *other)
+                            free_acc = kernels.limit_accelerations(model.constants, lm, y, tau, 0.0, *other)
                         return free_acc[j] * at[j] + 1e-300 * side
                 ev.terminal = True
                 ev.direction = side if not at[j] else -1
@@ -103,7 +103,7 @@ def reference(limit_model, x0, tau, T):
         else:
             x[j] = side * LIM[j]
             hb, hp = (side, 0) if j == 0 else (0, side)
-            x[2], x[3] = impact_law(model, x, hb, hp, at[0], at[1])
+            x[2], x[3] = kernels.impact(model.constants, lm, x, hb, hp, at[0], at[1])
             at[j] = side
             if at[1 - j] and x[3 - j] != 0.0:
                 at[1 - j] = 0
@@ -206,13 +206,13 @@ def test_thesis_and_contact_models_differ_while_the_bicycle_rests():
 def test_plastic_impact_never_raises_kinetic_energy():
     """q̇⁺ = (I − M⁻¹Jᵀ(JM⁻¹Jᵀ)⁻¹J)q̇⁻ at either stop, Sec. 'contact' of plant.limits."""
     model = Acrobot()
-    impact = LIMIT_LAWS["contact"][2]
     rng = np.random.default_rng(7)
     for _ in range(200):
         x = list(rng.uniform([-0.5, -1.9, -5, -10], [0.5, 1.9, 5, 10]))
         hit = int(rng.integers(0, 2))
         side = 1 if x[2 + hit] > 0 else -1
-        wb, wp = impact(model, x, side if hit == 0 else 0, side if hit == 1 else 0, 0, 0)
+        hit_b, hit_p = (side, 0) if hit == 0 else (0, side)
+        wb, wp = kernels.impact(model.constants, kernels.CONTACT, x, hit_b, hit_p, 0, 0)
         after = [x[0], x[1], wb, wp]
         assert model.kinetic_energy(after) <= model.kinetic_energy(x) * (1 + 1e-12)
         m11, m12, m22 = model.mass_terms(x[1])

@@ -15,8 +15,7 @@ the period-halving check.
 import numpy as np
 import pytest
 
-from controller.batch import STRATEGIES_COMPILED
-from orchestrator.batch import simulate_batch
+from orchestrator.batch import STRATEGIES_COMPILED, simulate_batch
 from orchestrator.compare import outcome_problems, trace_deviations
 from orchestrator.references import read_reference
 from orchestrator.report import changed

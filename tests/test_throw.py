@@ -34,16 +34,9 @@ def _balanced(rows, last=0.5):
     return bool(np.all(np.abs(tail["theta_b_deg"]) < 0.05) and np.all(np.abs(tail["theta_p_deg"]) < 0.05))
 
 
-def test_linearisation_of_the_constants_is_the_plants():
-    model = Acrobot(PlantParams().with_(**FRAGILE))
-    A, B = th.linearize(th.constants(model))
-    A0, B0 = linearize_upright(model)
-    assert np.abs(A - A0).max() < 1e-12 and np.abs(B - B0).max() < 1e-15
-
-
 def test_regression_rows_hold_on_the_equations_of_motion():
     model = Acrobot(PlantParams().with_(**FRAGILE))
-    pi = th.constants(model)
+    pi = model.constants
     rng = np.random.default_rng(3)
     for _ in range(20):
         x = tuple(rng.uniform(-1.5, 1.5, 4))
@@ -52,7 +45,6 @@ def test_regression_rows_hold_on_the_equations_of_motion():
         row_b, row_p = th.regression_rows(x, ab, ap)
         assert abs(np.dot(row_b, pi)) < 1e-9 * model.upright_energy
         assert np.dot(row_p, pi) == pytest.approx(tau, abs=1e-9 * model.upright_energy)
-        assert th.pfl_torque(pi, x, 3.0) == pytest.approx(model.pfl_torque(x, 3.0), rel=1e-12, abs=1e-12)
 
 
 def test_one_flight_identifies_the_plant_the_model_does_not_know():
@@ -61,7 +53,7 @@ def test_one_flight_identifies_the_plant_the_model_does_not_know():
     run_blocks(blocks, setup.disturbance)
     learned = blocks.controller.throw
     assert learned.attempts == 1 and learned.phase == th.PREPARE, "the first flight ended in a measurement"
-    truth, prior = th.constants(Acrobot(setup.plant)), th.constants(Acrobot(PlantParams()))
+    truth, prior = Acrobot(setup.plant).constants, Acrobot(PlantParams()).constants
 
     def at_upright(pi):  # what the balance design reads: m11(0), m12(0), m22, g_b, g_p
         return (pi[0] + 2 * pi[3], pi[1] + pi[3], pi[2], pi[4], pi[5])
@@ -78,7 +70,10 @@ def test_the_nominal_lqr_fails_on_the_fragile_plant_and_the_identified_one_holds
     sup = Supervisor(ControllerParams(strategy="learned_throw", lqr_discrete=True), PlantParams())
     nominal_K = np.array(sup.throw.K)
     assert np.linalg.eigvals(A - B @ nominal_K[None, :]).real.max() > 0.1
-    identified_K = np.array(sup.throw._design(th.constants(model)))
+    c = sup.params
+    ok, *identified_K = th.redesign(model.constants, c.lqr_q, c.lqr_r, c.sample_period)
+    assert ok == 1.0
+    identified_K = np.array(identified_K)
     assert np.linalg.eigvals(A - B @ identified_K[None, :]).real.max() < -1.0
 
 
@@ -118,14 +113,14 @@ def test_state_restores_bit_for_bit_mid_flight():
         b.set_state(saved[:5] + (7.5,) + saved[6:])
 
 
-def test_sweeps_of_the_learned_throw_run_on_the_scalar_engine():
-    from controller import batch
+def test_sweeps_of_the_learned_throw_run_on_the_batch_engine():
     from orchestrator import sweeps
+    from orchestrator.batch import Batch
 
-    with pytest.raises(ValueError, match="batch engine has no strategy 'learned_throw'"):
-        batch.constants(Supervisor(ControllerParams(strategy="learned_throw"), PlantParams()))
-    assert not sweeps.batch_compiles(load_scenario("swingup"))
-    assert sweeps.batch_compiles(load_scenario("fig4_28_1khz"))
+    with pytest.raises(ValueError, match="batch engine has no strategy 'optimal_tracking'"):
+        Batch([load_scenario("swingup_optimal").to_setup()])
+    assert sweeps.batch_compiles(load_scenario("swingup"))
+    assert not sweeps.batch_compiles(load_scenario("swingup_optimal"))
     rows = sweeps.run_points(load_scenario("swingup").with_set(["plant.theta_b0_deg=0.3", "plant.theta_p0_deg=0"]),
                              [("plant.theta_p0_deg=0.5",)], workers=1, progress=False)
     assert rows[0]["balanced"] == 1 and rows[0]["error"] == 0

@@ -1,70 +1,77 @@
-"""The limited Acrobot as numba-compiled functions, for the batch engine (orchestrator.batch).
+"""The arithmetic of the limited Acrobot, once: dynamics, limit laws, RK4 and event location.
 
-The same equations and the same sequence of floating-point operations as ``Acrobot`` and
-``BicyclePlant`` (plant.dynamics, plant.limits, plant.simulator), so that a trajectory comes
-out as the scalar path's to the last bit: RK4 sub-steps, the limit models' acceleration,
-release and impact laws, and crossings located on the sub-step's cubic Hermite interpolant.
-The scalar classes stay the reference; tests/test_batch.py holds the two together.
-
-A plant is a float vector of constants (``constants``); a state is (x, at_b, at_p), x the
+``Acrobot``, the limit models and ``BicyclePlant`` (plant.dynamics, plant.limits, plant.simulator)
+call these kernels; the batch engine compiles them (plant.kernel). A plant is a named tuple of
+constants (``PlantConstants``, or any record with its fields); a state is (x, at_b, at_p), x the
 tuple (θb, θp, ωb, ωp) [rad, rad/s] and at_b, at_p ∈ {−1, 0, +1} the links resting on their
-lower/no/upper limit. Errors are status codes, not exceptions (``OK``, ``EVENTS``, ``NONFINITE``).
+lower/no/upper limit. Errors are status codes, not exceptions (``OK``, ``EVENTS``, ``NONFINITE``);
+the classes turn them into exceptions.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
-import numba
-import numpy as np
+from .kernel import kernel
 
-from .dynamics import Acrobot
-from .limits import LIMIT_MODELS, V_REST
-from .simulator import _MAX_EVENTS_PER_SUBSTEP, BicyclePlant
-
-NONE, THESIS, CONTACT = LIMIT_MODELS["none"], LIMIT_MODELS["thesis"], LIMIT_MODELS["contact"]
-#: status codes of a trajectory
+#: the limit models' codes (plant.limits.LIMIT_MODELS)
+NONE, THESIS, CONTACT = 0, 1, 2
+#: Contact model: a resting link that an impact would lift off its stop slower than this stays on it
+#: (rad/s). It ends the Zeno sequence of ever smaller alternating impacts that rigid stops produce
+#: when both links come to rest on them.
+V_REST = 1e-3
+#: status codes of a step
 OK, EVENTS, NONFINITE = 0, 1, 2
-#: indices into the constants vector
-M11_0, M12_0, M22, H, GB, GP, LIM_B, LIM_P = range(8)
-N_CONSTANTS = 8
-
-jit = numba.njit(error_model="numpy", nogil=True)
-#: small functions, compiled into their callers
-inline = numba.njit(error_model="numpy", nogil=True, inline="always")
+#: the most limit events located in one RK4 sub-step (more: status EVENTS)
+MAX_EVENTS_PER_SUBSTEP = 8
 
 
-def constants(model: Acrobot, theta_b_lim: float, theta_p_lim: float) -> np.ndarray:
-    """The constants vector of a model and its limits (the values ``Acrobot`` computes once)."""
-    return np.array([*model.constants, theta_b_lim, theta_p_lim])
+class PlantConstants(NamedTuple):
+    """The constants of Eq. 3.9c and 3.11 (``AcrobotConstants``) and the limits of Sec. 3.6.
 
+    M(θ) = [[m11_0 + 2h·cosθp, m12_0 + h·cosθp], [·, m22]], G(θ) = [−gb·sinθb − gp·sin(θb+θp), −gp·sin(θb+θp)].
+    """
 
-def plant_constants(plant: BicyclePlant) -> np.ndarray:
-    """The packed constants of a BicyclePlant (``constants``), for the compiled functions."""
-    return constants(plant.model, plant.params.theta_b_lim, plant.params.theta_p_lim)
+    m11_0: float
+    """[kg m²]"""
+    m12_0: float
+    """[kg m²]"""
+    m22: float
+    """[kg m²]"""
+    h: float
+    """m_p·r_p·l [kg m²]"""
+    gb: float
+    """(m_b·r_b + m_p·l)·g [N m]"""
+    gp: float
+    """m_p·r_p·g [N m]"""
+    theta_b_lim: float
+    """the bicycle's limit [rad]"""
+    theta_p_lim: float
+    """the pendulum's limit [rad]"""
 
 
 # ----- Acrobot, plant.dynamics -------------------------------------------------------------
-@inline
+@kernel
 def mass_terms(P, theta_p):
-    """Acrobot.mass_terms on the packed constants P (Eq. 3.11)."""
+    """(m11, m12, m22) of M(θ), Eq. 3.11. [kg m²]"""
     c = math.cos(theta_p)
-    return P[M11_0] + 2.0 * P[H] * c, P[M12_0] + P[H] * c, P[M22]
+    return P.m11_0 + 2.0 * P.h * c, P.m12_0 + P.h * c, P.m22
 
 
-@inline
+@kernel
 def bias_forces(P, x):
-    """Acrobot.bias_forces on the packed constants P (Eq. 3.9b-c)."""
-    hs = P[H] * math.sin(x[1])
+    """(n1, n2) = C(θ,θ̇)θ̇ + G(θ), Eq. 3.9b-c. [N m]"""
+    hs = P.h * math.sin(x[1])
     s_bp = math.sin(x[0] + x[1])
-    n1 = -hs * (2.0 * x[2] * x[3] + x[3] * x[3]) - P[GB] * math.sin(x[0]) - P[GP] * s_bp
-    n2 = hs * x[2] * x[2] - P[GP] * s_bp
+    n1 = -hs * (2.0 * x[2] * x[3] + x[3] * x[3]) - P.gb * math.sin(x[0]) - P.gp * s_bp
+    n2 = hs * x[2] * x[2] - P.gp * s_bp
     return n1, n2
 
 
-@inline
+@kernel
 def accelerations(P, x, tau, tau_d):
-    """Acrobot.accelerations on the packed constants P (Eq. 3.10)."""
+    """Free accelerations (θ̈b, θ̈p) = M⁻¹([τd, τ] − Cθ̇ − G), Eq. 3.10 with Eq. 4.34's τd. [rad/s²]"""
     m11, m12, m22 = mass_terms(P, x[1])
     n1, n2 = bias_forces(P, x)
     f1 = tau_d - n1
@@ -73,23 +80,33 @@ def accelerations(P, x, tau, tau_d):
     return (m22 * f1 - m12 * f2) / det, (m11 * f2 - m12 * f1) / det
 
 
-@inline
+@kernel
 def energy(P, x):
-    """Acrobot.energy on the packed constants P (Eq. 3.2-3.4)."""
+    """E = T + U, Eq. 3.2-3.4 and 4.1 (with θ̇b squared, docs/errata.md). [J]"""
     m11, m12, m22 = mass_terms(P, x[1])
     wb, wp = x[2], x[3]
     kinetic = 0.5 * m11 * wb * wb + m12 * wb * wp + 0.5 * m22 * wp * wp
-    return kinetic + (P[GB] * math.cos(x[0]) + P[GP] * math.cos(x[0] + x[1]))
+    return kinetic + (P.gb * math.cos(x[0]) + P.gp * math.cos(x[0] + x[1]))
 
 
-@inline
+@kernel
 def upright_energy(P):
     """The energy at the upright rest, Eq. 4.1."""
-    return P[GB] + P[GP]
+    return P.gb + P.gp
+
+
+@kernel
+def pfl_torque(P, x, u):
+    """The torque that makes θ̈p = u with the bicycle free: τ = m̄22·u + c̄2 + ḡ2, Eq. 4.29-4.31 (τd assumed 0).
+    [N m]"""
+    m11, m12, m22 = mass_terms(P, x[1])
+    n1, n2 = bias_forces(P, x)
+    ratio = m12 / m11
+    return (m22 - m12 * ratio) * u + n2 - ratio * n1
 
 
 # ----- limit laws, plant.limits ------------------------------------------------------------
-@inline
+@kernel
 def limit_accelerations(P, lm, x, tau, tau_d, at_b, at_p):
     """The accelerations with a link held on its limit (plant.limits, limit model ``lm``)."""
     if lm == THESIS:
@@ -108,7 +125,7 @@ def limit_accelerations(P, lm, x, tau, tau_d, at_b, at_p):
     return accelerations(P, x, tau, tau_d)
 
 
-@jit
+@kernel
 def release(P, lm, x, tau, tau_d, at_b, at_p):
     """The held flags after checking whether a held link leaves its limit (plant.limits)."""
     if lm == THESIS:
@@ -143,7 +160,7 @@ def release(P, lm, x, tau, tau_d, at_b, at_p):
     return 0, 0
 
 
-@inline
+@kernel
 def _project(m11, m12, m22, wb, wp, lock_b, lock_p):
     if lock_b and lock_p:
         return 0.0, 0.0
@@ -154,7 +171,7 @@ def _project(m11, m12, m22, wb, wp, lock_b, lock_p):
     return wb, wp
 
 
-@jit
+@kernel
 def impact(P, lm, x, hit_b, hit_p, at_b, at_p):
     """The rates (θ̇b, θ̇p) after the links ``hit_b``, ``hit_p`` hit their limits (plant.limits, limit model ``lm``)."""
     if lm == THESIS:
@@ -185,7 +202,7 @@ def impact(P, lm, x, hit_b, hit_p, at_b, at_p):
 
 
 # ----- BicyclePlant, plant.simulator -------------------------------------------------------
-@inline
+@kernel
 def derivative(P, lm, x, tau, tau_d, at_b, at_p):
     """ẋ with the held links' constraints (BicyclePlant._deriv)."""
     if lm != NONE and (at_b or at_p):
@@ -195,7 +212,7 @@ def derivative(P, lm, x, tau, tau_d, at_b, at_p):
     return x[2], x[3], ab, ap
 
 
-@jit
+@kernel
 def rk4(P, lm, x, h, tau, tau_d, at_b, at_p, k1):
     """One classical RK4 step of length h from x (BicyclePlant._rk4), k1 given."""
     hh = 0.5 * h
@@ -213,12 +230,12 @@ def rk4(P, lm, x, h, tau, tau_d, at_b, at_p, k1):
             x3 + h6 * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3]))
 
 
-@inline
+@kernel
 def _g(a, b, c, d, side, t):
     return side * (((a * t + b) * t + c) * t + d)
 
 
-@jit
+@kernel
 def hermite_crossing(p0, d0, p1, d1, level, side):
     """plant.simulator._hermite_crossing; NaN for None."""
     a = 2.0 * p0 + d0 - 2.0 * p1 + d1
@@ -288,7 +305,7 @@ def hermite_crossing(p0, d0, p1, d1, level, side):
     return hi
 
 
-@jit
+@kernel
 def first_crossing(P, lm, x0, f0, x1, T, tau, tau_d, at_b, at_p):
     """(status, s, link, side) of the earliest crossing in [0, T]; link −1 for none."""
     best_s, best_j, best_side = math.inf, -1, 0
@@ -297,7 +314,7 @@ def first_crossing(P, lm, x0, f0, x1, T, tau, tau_d, at_b, at_p):
     for j in range(2):
         if (at_b if j == 0 else at_p) != 0:
             continue
-        lim = P[LIM_B + j]
+        lim = P.theta_b_lim if j == 0 else P.theta_p_lim
         p0, p1 = x0[j], x1[j]
         margin = (abs(x0[j + 2]) + abs(x1[j + 2])) * T
         if abs(p1) < lim - margin and abs(p0) < lim - margin:
@@ -314,12 +331,12 @@ def first_crossing(P, lm, x0, f0, x1, T, tau, tau_d, at_b, at_p):
     return OK, best_s, best_j, best_side
 
 
-@jit
+@kernel
 def substep_limited(P, lm, x, at_b, at_p, dt, tau, tau_d):
     """One sub-step of BicyclePlant._substep_limited. Returns (status, x, at_b, at_p)."""
     remaining = dt
     may_release = True
-    for _ in range(_MAX_EVENTS_PER_SUBSTEP):
+    for _ in range(MAX_EVENTS_PER_SUBSTEP):
         held_b, held_p = at_b, at_p
         if may_release and (held_b or held_p):
             at_b, at_p = release(P, lm, x, tau, tau_d, held_b, held_p)
@@ -337,14 +354,14 @@ def substep_limited(P, lm, x, at_b, at_p, dt, tau, tau_d):
             continue
         xc = rk4(P, lm, x0, s, tau, tau_d, at_b, at_p, f0) if s > 0.0 else x0
         if j == 0:
-            xc = (side * P[LIM_B], xc[1], xc[2], xc[3])
+            xc = (side * P.theta_b_lim, xc[1], xc[2], xc[3])
             wb, wp = impact(P, lm, xc, side, 0, at_b, at_p)
             x = (xc[0], xc[1], wb, wp)
             at_b = side
             if at_p and x[3] != 0.0:
                 at_p = 0
         else:
-            xc = (xc[0], side * P[LIM_P], xc[2], xc[3])
+            xc = (xc[0], side * P.theta_p_lim, xc[2], xc[3])
             wb, wp = impact(P, lm, xc, 0, side, at_b, at_p)
             x = (xc[0], xc[1], wb, wp)
             at_p = side
@@ -356,7 +373,7 @@ def substep_limited(P, lm, x, at_b, at_p, dt, tau, tau_d):
     return EVENTS, x, at_b, at_p
 
 
-@jit
+@kernel
 def step(P, lm, x, at_b, at_p, n_sub, dt, tau, tau_d):
     """BicyclePlant.step: n_sub RK4 sub-steps of dt with τ, τd held. Returns (status, x, at_b, at_p)."""
     for _ in range(n_sub):
