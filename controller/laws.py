@@ -19,8 +19,8 @@ from plant.kernel import kernel
 
 from .params import PFL_INERTIAS, STRATEGIES, U0_MODES, ControllerParams
 
-LQR, LAI, KOBAYASHI, PFL_PD, PFL_LQR, LEARNED_THROW = (
-    STRATEGIES[k] for k in ("lqr", "lai", "kobayashi", "pfl_pd", "pfl_lqr", "learned_throw"))
+LQR, LAI, KOBAYASHI, PFL_PD, PFL_LQR, LEARNED_THROW, OPTIMAL_TRACKING = (
+    STRATEGIES[k] for k in ("lqr", "lai", "kobayashi", "pfl_pd", "pfl_lqr", "learned_throw", "optimal_tracking"))
 U0_ZERO, U0_SAT, U0_ATAN, U0_TANH = (U0_MODES[k] for k in ("zero", "sat", "atan", "tanh"))
 PFL_EQ3_19 = PFL_INERTIAS["eq3_19"]
 #: Controller modes, the ``mode`` output. Law 1 is the strategy's swing-up law

@@ -10,7 +10,7 @@ import numpy as np
 from plant import Acrobot, PlantParams
 from plant.kernel import kernel
 
-from . import laws, throw
+from . import laws, throw, tracking
 from .laws import MODE_BALANCE, MODE_SWING_UP_1, MODE_SWING_UP_2, controller_constants
 from .lqr import pfl_lqr, upright_lqr
 from .params import ControllerParams
@@ -30,16 +30,21 @@ def _designed(model_params: PlantParams, design: str, q: float, r: float,
     return tuple(float(k) for k in K.ravel())
 
 
-#: the memory ``strategy_law`` takes for the strategies that keep none
-_NO_MEMORY = np.zeros(0)
+#: the memory and the plan ``strategy_law`` takes for the strategies that have none
+NO_MEMORY = np.zeros(0)
+NO_PLAN = np.zeros((0, tracking.PLAN_COLUMNS))
 
 
 @kernel
-def strategy_law(C, memory, t, x, engaged):
-    """(τ [N m], mode, LQR engaged) at the sample instant t [s] of the strategies the kernels hold: the
-    learned throw (its memory ``memory``, controller.throw) and those of controller.laws.law."""
+def strategy_law(C, memory, plan, t, x, engaged):
+    """(τ [N m], mode, LQR engaged) at the sample instant t [s], state x, of every strategy: the learned throw
+    (its memory, controller.throw), the optimal tracker (its memory and plan, controller.tracking) and those of
+    controller.laws.law."""
     if C.strategy == laws.LEARNED_THROW:
         balancing, tau = throw.sample(C, memory, t, x)
+        return tau, (MODE_BALANCE if balancing else MODE_SWING_UP_1), balancing
+    if C.strategy == laws.OPTIMAL_TRACKING:
+        balancing, tau = tracking.track(C, memory, plan, t, x)
         return tau, (MODE_BALANCE if balancing else MODE_SWING_UP_1), balancing
     return laws.law(C, x, engaged)
 
@@ -85,10 +90,14 @@ class Supervisor:
         #: the laws' constants (controller.laws)
         self.constants = controller_constants(self.model, c, self.K, self.K_pfl, K_throw)
         self.throw = LearnedThrow(self.constants) if c.strategy == "learned_throw" else None
-        self.tracking = (OptimalTracking(c, self.model, self.K, trajectory) if c.strategy == "optimal_tracking"
-                         else None)
+        self.tracking = (OptimalTracking(c, self.model, self.constants, trajectory)
+                         if c.strategy == "optimal_tracking" else None)
         #: the strategy's own stateful law (LearnedThrow or OptimalTracking), None for the others
         self.law = self.throw if self.throw is not None else self.tracking
+        #: what ``strategy_law`` reads and writes besides the constants: the law's memory and plan
+        self.memory = self.throw.state if self.throw is not None else \
+            self.tracking.memory if self.tracking is not None else NO_MEMORY
+        self.plan = self.tracking.plan if self.tracking is not None else NO_PLAN
         self.reset()
 
     def reset(self) -> None:
@@ -150,14 +159,9 @@ class Supervisor:
         float
         """
         s = self.params.strategy
-        if self.tracking is not None:
-            balancing, tau = self.tracking.sample(t, x)
-            mode = MODE_BALANCE if balancing else MODE_SWING_UP_1
-            self.lqr_engaged = balancing
-        else:
-            memory = self.throw.state if self.throw is not None else _NO_MEMORY
-            tau, mode, self.lqr_engaged = strategy_law(self.constants, memory, t, (float(x[0]), float(x[1]),
-                                                       float(x[2]), float(x[3])), self.lqr_engaged)
+        tau, mode, self.lqr_engaged = strategy_law(self.constants, self.memory, self.plan, t,
+                                                   (float(x[0]), float(x[1]), float(x[2]), float(x[3])),
+                                                   self.lqr_engaged)
         if mode == MODE_BALANCE and math.isnan(self.lqr_first_time):
             self.lqr_first_time = t
         limited = laws.limited(self.constants, tau)

@@ -27,6 +27,7 @@ from typing import NamedTuple
 import numpy as np
 
 from plant import Acrobot, PlantParams, linearize_upright, numerical_jacobian
+from plant.kernel import kernel
 
 from . import optimal_trajectory
 from .params import ControllerParams
@@ -194,8 +195,47 @@ def _discrete(A, B, T):
     return A_d, B_d
 
 
+#: The tracker's memory (``OptimalTracking.memory``): its phase, the side ±1 (0 until the first sample) and
+#: the first sample's index (−1 until then).
+PHASE, SIDE, N0 = range(STATE_LENGTH)
+#: A plan's columns (``plan_table``): x*(n) (4), τ*(n), K_n (4).
+X_REF, TAU_FF, GAIN = 0, 4, 5
+PLAN_COLUMNS = 9
+
+
+def plan_table(x_ref, tau_ff, K) -> np.ndarray:
+    """The plan as the kernels read it: one row per sample, ``PLAN_COLUMNS`` wide."""
+    return np.ascontiguousarray(np.column_stack([x_ref, tau_ff, K]), dtype=float)
+
+
+@kernel
+def reset(memory):
+    """Before the first sample: tracking, the side and the start instant not yet known."""
+    memory[PHASE], memory[SIDE], memory[N0] = TRACK, 0.0, -1.0
+
+
+@kernel
+def track(C, memory, plan, t, x):
+    """(balancing, τ_ref [N m]) at sample time t [s] for the state x: τ*(n) − K_n·(x − x*(n)) on the plan,
+    mirrored on the other stop; after its last row, the balance LQR −K·x (angles unwrapped)."""
+    n = round(t / C.sample_period)
+    if memory[N0] < 0.0:
+        memory[N0] = float(n)
+        memory[SIDE] = 1.0 if x[0] >= 0.0 else -1.0
+    k = n - int(memory[N0])
+    if memory[PHASE] == TRACK and k >= plan.shape[0]:
+        memory[PHASE] = BALANCE
+    if memory[PHASE] == BALANCE:
+        return True, -(0.0 + C.lqr_k0 * x[0] + C.lqr_k1 * x[1] + C.lqr_k2 * x[2] + C.lqr_k3 * x[3])
+    s = memory[SIDE]
+    feedback = 0.0
+    for j in range(4):
+        feedback += plan[k, GAIN + j] * (x[j] - s * plan[k, X_REF + j])
+    return False, s * plan[k, TAU_FF] - feedback
+
+
 class OptimalTracking:
-    """The state and the law of ``optimal_tracking``; ``sample`` gives the torque at each sample.
+    """The memory of ``optimal_tracking`` and its plan; ``sample`` gives the torque at each sample (``track``).
 
     Parameters
     ----------
@@ -203,58 +243,42 @@ class OptimalTracking:
         track_q, track_q_rate, track_r and sample_period are used.
     model : Acrobot
         The controller's model.
-    K_balance : sequence of float
-        The balance LQR's gain, used after the trajectory's end.
+    constants : controller.laws.ControllerConstants
+        The controller's constants: the balance LQR's gain, used after the trajectory's end, and the period.
     trajectory : Trajectory, optional
         The plan to fly; the shipped one (``shipped_trajectory``) by default.
     """
 
-    def __init__(self, params: ControllerParams, model: Acrobot, K_balance,
+    def __init__(self, params: ControllerParams, model: Acrobot, constants,
                  trajectory: Trajectory | None = None) -> None:
         self.params = params
+        self.constants = constants
         self.trajectory = trajectory if trajectory is not None else shipped_trajectory()
-        self.x_ref, self.tau_ff, self.K = reference(self.trajectory, model.params, params.sample_period,
-                                                    params.track_q, params.track_q_rate, params.track_r)
-        self.K_balance = tuple(K_balance)
+        #: the plan's rows (``plan_table``)
+        self.plan = plan_table(*reference(self.trajectory, model.params, params.sample_period, params.track_q,
+                                          params.track_q_rate, params.track_r))
+        self.memory = np.zeros(STATE_LENGTH)
         self.reset()
 
     def reset(self) -> None:
         """Before the first sample: tracking, the side and the start instant not yet known."""
-        self.phase = TRACK
-        self.side = 0.0
-        self.n0 = -1.0
+        reset(self.memory)
+
+    @property
+    def phase(self) -> int:
+        """TRACK or BALANCE."""
+        return int(self.memory[PHASE])
 
     def sample(self, t: float, x) -> tuple[bool, float]:
-        """(balancing, torque reference [N m]) at sample time t [s] for the state x.
-
-        Parameters
-        ----------
-        t : float
-            The sample instant [s].
-        x : sequence of float
-            (θb, θp, θ̇b, θ̇p) [rad, rad/s].
-
-        Returns
-        -------
-        tuple
-            (whether the LQR balances now, τ_ref [N m]).
-        """
-        n = round(t / self.params.sample_period)
-        if self.n0 < 0.0:
-            self.n0 = float(n)
-            self.side = 1.0 if x[0] >= 0.0 else -1.0
-        k = n - int(self.n0)
-        if self.phase == TRACK and k >= len(self.tau_ff):
-            self.phase = BALANCE
-        if self.phase == BALANCE:
-            return True, -sum(g * xi for g, xi in zip(self.K_balance, x, strict=True))
-        s = self.side
-        err = [xi - s * ri for xi, ri in zip(x, self.x_ref[k], strict=True)]
-        return False, s * float(self.tau_ff[k]) - float(np.dot(self.K[k], err))
+        """(whether the LQR balances now, τ_ref [N m]) at sample time t [s] for the state x (θb, θp, θ̇b, θ̇p)
+        [rad, rad/s]."""
+        balancing, tau = track(self.constants, self.memory, self.plan, t,
+                               (float(x[0]), float(x[1]), float(x[2]), float(x[3])))
+        return bool(balancing), float(tau)
 
     def get_state(self) -> tuple[float, ...]:
         """Phase, side and start sample, as floats (the FMU state's model part)."""
-        return (float(self.phase), self.side, self.n0)
+        return tuple(self.memory.tolist())
 
     def set_state(self, state) -> None:
         """Restore ``get_state``'s numbers; ValueError if they are not this law's."""
@@ -263,4 +287,4 @@ class OptimalTracking:
         phase, side, n0 = (float(v) for v in state)
         if phase not in (TRACK, BALANCE) or side not in (-1.0, 0.0, 1.0):
             raise ValueError(f"not an optimal-tracking state: phase {phase!r}, side {side!r}")
-        self.phase, self.side, self.n0 = int(phase), side, n0
+        self.memory[:] = (phase, side, n0)

@@ -1,17 +1,17 @@
-"""The batch engine: many direct simulations in one compiled loop, evaluated as they run.
+"""The batch engine: many direct simulations in one loop of kernels, evaluated as they run.
 
-Each trajectory is ``orchestrator.direct``'s loop (sensors → controller → drive → plant on the base step,
-each block at its own step, the disturbance pulse on the bicycle joint) over the numba-compiled
-blocks of plant.batch, controller.batch and motor.batch, which repeat the scalar classes'
-arithmetic operation for operation: a trajectory comes out as ``simulate_direct``'s, to the
-last bit (tests/test_batch.py). Set-up (parameters, LQR designs, rates, the start) is the
-scalar path's own: ``direct.build`` makes the blocks, and their numbers are packed.
+Each trajectory is ``run_one``: sensors → controller → drive → plant on the base step, each block at its
+own step, the disturbance pulse on the bicycle joint, over the models' kernels (plant.kernels,
+motor.kernels, controller.laws, the sensors', the learned throw's and the tracker's), which are the
+scalar classes' own arithmetic. ``simulate_direct`` runs its one trajectory here too. Set-up
+(parameters, LQR designs, rates, the start) is the classes': ``direct.build`` makes the blocks and
+their constants are packed, one record per trajectory.
 
-The engine evaluates each run as ``sweeps.evaluate`` does, without keeping its trace;
-traces are kept on request (``traces=True``). It runs on one core: Dask spreads the batches
-(orchestrator.sweeps). Numba compiles it on first use (``python -m orchestrator.batch``
-does it ahead) and caches the result next to the sources; the cache is dropped whenever one
-of the modules compiled into it changes (numba itself watches only this file).
+The engine evaluates each run as ``sweeps.evaluate`` does, without keeping its trace; traces are
+kept on request (``traces=True``). It runs on one core: Dask spreads the batches
+(orchestrator.sweeps). With numba installed it is numba's build (orchestrator.engine: compiled once,
+``prepare`` or ``python -m orchestrator.batch``, and cached under the kernels' code); without it, the
+same kernels run as Python, to the same bits.
 """
 
 from __future__ import annotations
@@ -21,10 +21,11 @@ import time
 
 import numpy as np
 
-from controller import laws, throw
+from controller import STRATEGIES, laws, throw, tracking
 from controller import sensors as sk
 from controller.sampling import sample_range
 from controller.supervisor import strategy_law
+from controller.tracking import PLAN_COLUMNS
 from motor import kernels as mk
 from plant import kernels as pk
 from plant.kernel import kernel
@@ -39,12 +40,16 @@ from .sweeps import RESULT_FIELDS as SWEEP_FIELDS
 #: sweeps' criterion of a balanced run (an argument of the engine, not compiled in)
 CRITERION = np.array([BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW])
 
+#: what a run's status means
+STATUS_TEXT = {pk.OK: "ran to the end", pk.EVENTS: f"more than {pk.MAX_EVENTS_PER_SUBSTEP} limit events in one RK4 "
+               "sub-step", pk.NONFINITE: "a non-finite torque or state"}
 #: the numbers of a run: sweeps' own but its error flag (here the status)
 RESULT_FIELDS = tuple(f for f in SWEEP_FIELDS if f != "error")
 N_RESULTS = len(RESULT_FIELDS)
 #: per trajectory, integers: limit model, steps, block ratios, RK4 sub-steps, drive on/off, start on a limit,
-#: sensors on/off and their ratio
-(LM, N_STEPS, N_PLANT, N_MOTOR, N_CTRL, N_OUT, N_SUB, HAS_DRIVE, AT_B, AT_P, HAS_SENSORS, N_SENS) = range(12)
+#: sensors on/off and their ratio, the plan (its index in ``Batch.plans`` and its rows)
+(LM, N_STEPS, N_PLANT, N_MOTOR, N_CTRL, N_OUT, N_SUB, HAS_DRIVE, AT_B, AT_P, HAS_SENSORS, N_SENS, PLAN,
+ PLAN_ROWS) = range(14)
 #: per trajectory, reals: base step, RK4 sub-step, controller step, pulse, start state
 (H, DT_SUB, H_CTRL, D_MAG, D_START, D_DUR, X0) = range(7)
 RAD_TO_DEG = 180.0 / math.pi
@@ -61,31 +66,37 @@ class Batch:
     def __init__(self, setups: list[Setup]):
         n = len(setups)
         self.n = n
-        self.ints = np.zeros((n, 12), dtype=np.int64)
+        self.ints = np.zeros((n, PLAN_ROWS + 1), dtype=np.int64)
         self.reals = np.zeros((n, X0 + 4))
         self.plant = np.zeros(n, record_dtype(pk.PlantConstants))
         self.controller = np.zeros(n, record_dtype(laws.ControllerConstants))
         self.drive = np.zeros(n, record_dtype(mk.DriveConstants))
         self.drive_state = np.zeros((n, 7))
         self.sensors = np.zeros(n, record_dtype(sk.SensorConstants))
+        self._plans: dict[int, tuple[int, np.ndarray]] = {}
         for i, setup in enumerate(setups):
             self._pack(i, setup)
+        #: the optimal tracker's plans (controller.tracking.plan_table), padded to the longest
+        rows = max([len(plan) for _, plan in self._plans.values()], default=0)
+        self.plans = np.zeros((max(1, len(self._plans)), rows, PLAN_COLUMNS))
+        for index, plan in self._plans.values():
+            self.plans[index, :len(plan)] = plan
         self.rows = int(np.max(self.ints[:, N_STEPS] // self.ints[:, N_OUT] + 1)) if n else 0
 
     def _pack(self, i: int, setup: Setup) -> None:
         b = build(setup)
         h_plant, h_ctrl = b.n_plant * b.h, b.n_ctrl * b.h
         n_sub, dt = b.plant.substeps(h_plant)
-        self.ints[i] = (LIMIT_MODELS[b.plant.limit_model], b.n_steps, b.n_plant, b.n_motor, b.n_ctrl, b.n_out,
-                        n_sub, b.drive is not None, b.plant.at_limit_b, b.plant.at_limit_p, b.sensors is not None,
-                        b.n_sens)
+        self.ints[i, :PLAN] = (LIMIT_MODELS[b.plant.limit_model], b.n_steps, b.n_plant, b.n_motor, b.n_ctrl,
+                               b.n_out, n_sub, b.drive is not None, b.plant.at_limit_b, b.plant.at_limit_p,
+                               b.sensors is not None, b.n_sens)
         d = setup.disturbance
         self.reals[i] = (b.h, dt, h_ctrl, d.magnitude, d.start, d.duration, *b.plant.x)
         self.plant[i] = b.plant.constants
-        if b.controller.params.strategy not in STRATEGIES_COMPILED:
-            raise ValueError(f"the batch engine has no strategy {b.controller.params.strategy!r}; run it with "
-                             "engine scalar")
         self.controller[i] = b.controller.constants
+        plan = b.controller.plan
+        index, _ = self._plans.setdefault(id(plan), (len(self._plans), plan))
+        self.ints[i, PLAN], self.ints[i, PLAN_ROWS] = index, len(plan)
         if b.drive is not None:
             self.drive[i] = b.drive.step_constants(b.n_motor * b.h)
             self.drive_state[i] = b.drive.step_state()
@@ -98,7 +109,11 @@ class Batch:
         return (tuple(self.ints[i].tolist()), tuple(self.reals[i].tolist()),
                 pk.PlantConstants(*self.plant[i].tolist()), laws.ControllerConstants(*self.controller[i].tolist()),
                 mk.DriveConstants(*self.drive[i].tolist()), tuple(self.drive_state[i].tolist()),
-                sk.SensorConstants(*self.sensors[i].tolist()))
+                sk.SensorConstants(*self.sensors[i].tolist()), self.plan(i))
+
+    def plan(self, i: int) -> np.ndarray:
+        """Trajectory i's plan (no rows for a strategy without one)."""
+        return self.plans[self.ints[i, PLAN], :self.ints[i, PLAN_ROWS]]
 
 
 @kernel
@@ -130,7 +145,7 @@ def _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a):
 
 
 @kernel
-def run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
+def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep):
     """One trajectory (direct.run_blocks); writes its evaluation into ``result``; returns (status, rows)."""
     lm, n_steps, n_plant, n_motor, n_ctrl, n_out, n_sub = I[LM], I[N_STEPS], I[N_PLANT], I[N_MOTOR], I[N_CTRL], \
         I[N_OUT], I[N_SUB]
@@ -151,9 +166,12 @@ def run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
     late_b = late_p = 0.0
     x_sampled, steady_control = x, False
     sensed, ring = sk.initial_state(S), np.zeros((int(S.delay) + 1, 4))
-    memory = np.zeros(throw.STATE_LENGTH if C.strategy == laws.LEARNED_THROW else 0)
+    memory = np.zeros(throw.STATE_LENGTH if C.strategy == laws.LEARNED_THROW else
+                      tracking.STATE_LENGTH if C.strategy == laws.OPTIMAL_TRACKING else 0)
     if C.strategy == laws.LEARNED_THROW:
         throw.reset(C, memory)
+    elif C.strategy == laws.OPTIMAL_TRACKING:
+        tracking.reset(memory)
     n_sens_next = 0
     seen = x
     pulse_end = X[D_START] + X[D_DUR] - TIME_TOL if X[D_DUR] > 0.0 and X[D_MAG] != 0.0 else -math.inf
@@ -172,7 +190,7 @@ def run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
                 engaged_before = engaged
                 n_first, n_end = sample_range(C.sample_period, t, h_ctrl, n_next)
                 for n in range(n_first, n_end):
-                    tau, mode, engaged = strategy_law(C, memory, n * C.sample_period, seen, engaged)
+                    tau, mode, engaged = strategy_law(C, memory, plan, n * C.sample_period, seen, engaged)
                     tau_ref = laws.limited(C, tau)
                     if math.isnan(tau_ref):
                         break
@@ -201,6 +219,9 @@ def run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
             t_last = t
             r += 1
         if k < n_steps and k % n_plant == 0:
+            if not math.isfinite(tau):
+                status = pk.NONFINITE
+                break
             x_before, at_before = x, (at_b, at_p)
             status, x, at_b, at_p = pk.step(P, lm, x, at_b, at_p, n_sub, dt, tau, tau_d)
             if status != pk.OK:
@@ -242,16 +263,17 @@ def run_one(I, X, P, C, D, ds, S, criterion, result, trace, keep):
 
 
 @kernel
-def run_all(ints, reals, plant, controller, drive, drive_state, sensors, criterion, results, status, rows, traces,
-            keep):
+def run_all(ints, reals, plant, controller, drive, drive_state, sensors, plans, criterion, results, status, rows,
+            traces, keep):
     """``run_one`` for every trajectory, on the packed arrays (the compiled engine's entry)."""
     for i in range(ints.shape[0]):
         status[i], rows[i] = run_one(ints[i], reals[i], plant[i], controller[i], drive[i], drive_state[i],
-                                     sensors[i], criterion, results[i], traces[i if keep else 0], keep)
+                                     sensors[i], plans[ints[i, PLAN], :ints[i, PLAN_ROWS]], criterion, results[i],
+                                     traces[i if keep else 0], keep)
 
 
-#: The strategies the batch engine runs; the others (optimal_tracking) run on the scalar path only.
-STRATEGIES_COMPILED = ("lqr", "lai", "kobayashi", "pfl_pd", "pfl_lqr", "learned_throw")
+#: The strategies the batch engine runs: every one.
+STRATEGIES_COMPILED = tuple(STRATEGIES)
 #: whether the engine's first call in this process has compiled or loaded it
 _ready = False
 
@@ -291,11 +313,16 @@ def simulate_batch(setups: list[Setup], traces: bool = False, compiled: bool | N
     if compiled:
         if n:
             engine.compiled(run_all)(batch.ints, batch.reals, batch.plant, batch.controller, batch.drive,
-                                     batch.drive_state, batch.sensors, CRITERION, results, status, rows, kept,
-                                     traces)
+                                     batch.drive_state, batch.sensors, batch.plans, CRITERION, results, status,
+                                     rows, kept, traces)
     else:
         for i in range(n):
-            status[i], rows[i] = run_one(*batch.row(i), CRITERION, results[i], kept[i if traces else 0], traces)
+            trace = kept[i if traces else 0]
+            try:
+                status[i], rows[i] = run_one(*batch.row(i), CRITERION, results[i], trace, traces)
+            except ArithmeticError:     # Python's float division by zero: numba's build gives a non-finite number
+                status[i], rows[i] = pk.NONFINITE, 1 + np.count_nonzero(trace[1:, 0]) if traces else 0
+                results[i, 0], results[i, 1:] = 0, math.nan
     table = np.zeros(n, dtype=[(f, "i4" if f == "balanced" else "f8") for f in RESULT_FIELDS] + [("status", "i4")])
     for j, f in enumerate(RESULT_FIELDS):
         table[f] = results[:, j]

@@ -2,7 +2,9 @@
 
 It steps the blocks in the signal-flow order the co-simulation master uses (Gauss-Seidel:
 sensors → controller → motor → plant) on a common base step, each block at its own communication
-step, so it is the reference the FMUs and the master are held to.
+step, so it is the reference the FMUs and the master are held to. ``simulate_direct`` runs the batch
+engine's loop over the models' kernels (orchestrator.batch); ``run_blocks`` steps the blocks as
+objects in the same order (a controller that is not a kernel, the sweeps' scalar engine).
 
 Recorded row at time t: the plant's state at t, and the controller and actuator outputs
 applied over the plant step that starts at t.
@@ -201,14 +203,17 @@ def check_push(pulse: Pulse, h_plant: float) -> None:
 def simulate_direct(setup: Setup, progress=None, stop=None) -> np.ndarray:
     """Run the setup in-process: plant, controller and drive stepped as the master steps the FMUs.
 
+    The run is the batch engine's (orchestrator.batch.run_one): numba's build of the kernels when numba is
+    installed, the same kernels as Python otherwise, to the same bits.
+
     Parameters
     ----------
     setup : Setup
         Blocks' parameters, initial state, push, rates and stop time (``Scenario.to_setup``).
     progress : callable, optional
-        Called with the fraction done (0 to 1) from time to time.
+        Called with the fraction done, 0 before the run and 1 after it.
     stop : callable, optional
-        Called at each output instant; when it returns true the run ends with Interrupted.
+        Called before the run; when it returns true the run does not start (Interrupted).
 
     Returns
     -------
@@ -218,14 +223,29 @@ def simulate_direct(setup: Setup, progress=None, stop=None) -> np.ndarray:
     Raises
     ------
     ValueError
-        A rate, stop time, step or parameter that does not fit (before the run), or what the
-        models refuse during it (a non-finite torque, say).
+        A rate, stop time, step or parameter that does not fit (before the run), or a run the models stop
+        (a non-finite torque, say), with the instant it stopped at.
     """
-    return run_blocks(build(setup), setup.disturbance, progress, stop)
+    from .batch import STATUS_TEXT, simulate_batch
+
+    if stop is not None and stop():
+        raise Interrupted(0.0)
+    if progress is not None:
+        progress(0.0)
+    table, traces = simulate_batch([setup], traces=True)
+    rows, status = traces[0], int(table["status"][0])
+    if status:
+        at = rows["time"][-1] if len(rows) else 0.0
+        raise ValueError(f"the run stopped at t = {at:.6g} s: {STATUS_TEXT[status]}")
+    if progress is not None:
+        progress(1.0)
+    return rows
 
 
 def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> np.ndarray:
-    """Step built blocks to the end: ``simulate_direct`` without the set-up; the model's errors raise.
+    """Step built blocks, objects, to the end in the batch engine's order: the loop for a controller that is
+    not a kernel (a replayed plan, orchestrator.optimal_check) and the scalar engine of the sweeps (the classes
+    the FMUs run); the model's errors raise with their messages.
 
     Parameters
     ----------

@@ -2,8 +2,9 @@
 
 Each point is one direct simulation of a scenario with ``--set`` assignments applied (the
 same models as the FMUs, orchestrator.direct), by one of two engines: ``batch`` (the default,
-orchestrator.batch: compiled, many runs per task, the same numbers to the last bit) or
-``scalar`` (``simulate_direct`` itself, one run at a time). The points run on a Dask cluster:
+orchestrator.batch: the kernels' schedule compiled, many runs per task) or ``scalar`` (the blocks as
+objects, the classes the FMUs run, ``direct.run_blocks``, one run at a time): the same numbers to the
+last bit. The points run on a Dask cluster:
 a local one with a process per core by default, or an existing one given by its scheduler
 address (its workers need this package installed). A run counts as *balanced* when, over its
 last ``BALANCE_WINDOW`` seconds, both angles stay within ``BALANCE_ANGLE_DEG`` of upright and
@@ -162,15 +163,6 @@ def run_batch(scenario: Scenario, points: Sequence[Sequence[str]]) -> list[dict[
             for row in table]
 
 
-def batch_compiles(scenario: Scenario) -> bool:
-    """Whether the batch engine has the scenario's control strategy (``batch.STRATEGIES_COMPILED``);
-    sweeps of the others run on the scalar engine."""
-    from .batch import STRATEGIES_COMPILED
-
-    setup = scenario.to_setup()
-    return setup.controller.strategy in STRATEGIES_COMPILED
-
-
 def _run_chunk(scenario: Scenario, chunk: list[tuple[str, ...]], engine: str) -> list[dict[str, float]]:
     if engine == "batch":
         return run_batch(scenario, chunk)
@@ -234,8 +226,8 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
     client : distributed.Client, optional
         A client to reuse.
     engine : str
-        ``batch`` (numba, the compiled strategies) or ``scalar``; a scenario the batch engine cannot
-        run goes to the scalar engine.
+        ``batch`` (the kernels' schedule, numba's build; compiled here, once, before any worker starts) or
+        ``scalar`` (the blocks as objects, the classes the FMUs run; ``direct.run_blocks``).
 
     Returns
     -------
@@ -246,8 +238,10 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
         raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     for point in points[:1] + points[-1:]:
         scenario.with_set(list(point))
-    if engine == "batch" and not batch_compiles(scenario):
-        engine = "scalar"
+    if engine == "batch":
+        from .batch import prepare
+
+        prepare(announce=lambda text: print(text, file=sys.stderr))
     from distributed import as_completed
     from tqdm import tqdm
 

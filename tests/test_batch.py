@@ -1,4 +1,4 @@
-"""The batch engine against the scalar direct simulation, the reference: the same traces and the same results.
+"""The batch engine against the blocks stepped as objects (the classes the FMUs run): the same traces and results.
 
 Per strategy, 24 trajectories from seeded random starts (8 per limit model, some starting on a limit,
 some pushed, the strategy's variants: PFL inertia, u0 modes, torque limit), and 20 with the DC motor
@@ -14,7 +14,7 @@ import pytest
 
 from orchestrator import sweeps
 from orchestrator.batch import simulate_batch
-from orchestrator.direct import RECORD_DTYPE, simulate_direct
+from orchestrator.direct import RECORD_DTYPE, build, run_blocks, simulate_direct
 from orchestrator.scenario import load_scenario
 
 STOP_TIME = 0.4  # s
@@ -64,9 +64,9 @@ def _compare(scenario, points):
     for point, setup, row, trace in zip(points, setups, table, traces, strict=True):
         if row["status"]:
             with pytest.raises((ValueError, RuntimeError, ArithmeticError)):
-                simulate_direct(setup)
+                run_blocks(build(setup), setup.disturbance)
             continue
-        ref = simulate_direct(setup)
+        ref = run_blocks(build(setup), setup.disturbance)
         assert len(trace) == len(ref)
         for name in RECORD_DTYPE.names:
             diff = np.max(np.abs(trace[name] - ref[name]))
@@ -112,7 +112,9 @@ def test_a_run_the_model_stops_is_an_error_row_in_both_engines():
     scenario.stop_time = 0.1
     point = ["plant.omega_p0=-0.001"]
     with pytest.raises(ArithmeticError):
-        simulate_direct(scenario.with_set(point).to_setup())
+        run_blocks(build(setup := scenario.with_set(point).to_setup()), setup.disturbance)
+    with pytest.raises(ValueError, match="stopped at t = 0 s: a non-finite torque or state"):
+        simulate_direct(setup)
     scalar = sweeps.run_point(scenario, point)
     batch = sweeps.run_batch(scenario, [point, []])
     assert scalar["error"] == 1 and batch[0]["error"] == 1 and batch[1]["error"] == 0

@@ -258,15 +258,14 @@ EVERY_ERROR = {
 @pytest.mark.parametrize("errors", list(EVERY_ERROR))
 def test_the_batch_engine_measures_as_the_scalar_path_to_the_bit(name, stop, errors):
     """With the drive (default) and without it, every sensor error at once: the batch engine's trace and
-    evaluation are the direct simulation's, to the last bit; sweeps take the batch engine."""
+    evaluation are those of the blocks stepped as objects (the classes the FMUs run), to the last bit."""
     from orchestrator.batch import RESULT_FIELDS, simulate_batch
-    from orchestrator.direct import simulate_direct
-    from orchestrator.sweeps import batch_compiles, evaluate
+    from orchestrator.direct import build, run_blocks
+    from orchestrator.sweeps import evaluate
 
     scenario = with_sensors(name, dict(IDEAL, **EVERY_ERROR[errors]), stop)
-    assert batch_compiles(scenario)
     setup = scenario.to_setup()
-    direct = simulate_direct(setup)
+    direct = run_blocks(build(setup), setup.disturbance)
     table, traces = simulate_batch([setup, setup], traces=True)
     for column in direct.dtype.names:
         np.testing.assert_array_equal(traces[1][column], direct[column], err_msg=column)

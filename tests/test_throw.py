@@ -113,14 +113,11 @@ def test_state_restores_bit_for_bit_mid_flight():
         b.set_state(saved[:5] + (7.5,) + saved[6:])
 
 
-def test_sweeps_of_the_learned_throw_run_on_the_batch_engine():
+def test_sweeps_of_the_learned_throw_run_on_both_engines_alike():
     from orchestrator import sweeps
-    from orchestrator.batch import Batch
 
-    with pytest.raises(ValueError, match="batch engine has no strategy 'optimal_tracking'"):
-        Batch([load_scenario("swingup_optimal").to_setup()])
-    assert sweeps.batch_compiles(load_scenario("swingup"))
-    assert not sweeps.batch_compiles(load_scenario("swingup_optimal"))
-    rows = sweeps.run_points(load_scenario("swingup").with_set(["plant.theta_b0_deg=0.3", "plant.theta_p0_deg=0"]),
-                             [("plant.theta_p0_deg=0.5",)], workers=1, progress=False)
-    assert rows[0]["balanced"] == 1 and rows[0]["error"] == 0
+    scenario = load_scenario("swingup").with_set(["plant.theta_b0_deg=0.3", "plant.theta_p0_deg=0"])
+    runs = {engine: sweeps.run_points(scenario, [("plant.theta_p0_deg=0.5",)], workers=1, progress=False,
+                                      engine=engine) for engine in ("batch", "scalar")}
+    assert runs["batch"][0]["balanced"] == 1 and runs["batch"][0]["error"] == 0
+    assert runs["batch"] == runs["scalar"]
