@@ -32,19 +32,16 @@ from plant.kernel import kernel
 from plant.limits import LIMIT_MODELS
 from plant.tolerances import TIME_TOL
 
+from . import criterion as balance
 from . import engine
+from .criterion import CRITERION
 from .direct import RECORD_DTYPE, Setup, build
-from .sweeps import BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW
-from .sweeps import RESULT_FIELDS as SWEEP_FIELDS
-
-#: sweeps' criterion of a balanced run (an argument of the engine, not compiled in)
-CRITERION = np.array([BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW])
 
 #: what a run's status means
 STATUS_TEXT = {pk.OK: "ran to the end", pk.EVENTS: f"more than {pk.MAX_EVENTS_PER_SUBSTEP} limit events in one RK4 "
                "sub-step", pk.NONFINITE: "a non-finite torque or state"}
 #: the numbers of a run: sweeps' own but its error flag (here the status)
-RESULT_FIELDS = tuple(f for f in SWEEP_FIELDS if f != "error")
+RESULT_FIELDS = balance.FIELDS
 N_RESULTS = len(RESULT_FIELDS)
 #: per trajectory, integers: limit model, steps, block ratios, RK4 sub-steps, drive on/off, start on a limit,
 #: sensors on/off and their ratio, the plan (its index in ``Batch.plans`` and its rows)
@@ -117,26 +114,6 @@ class Batch:
 
 
 @kernel
-def _wrap_deg(angle_deg):
-    w = np.remainder(angle_deg + 180.0, 360.0) - 180.0
-    return 180.0 if w == -180.0 else w
-
-
-@kernel
-def _evaluate_row(x, angle_tol, rate_tol):
-    """(θb, θp) in degrees wrapped to (−180°, 180°], and whether the row meets the balanced criterion."""
-    final_b, final_p = _wrap_deg(x[0] * RAD_TO_DEG), _wrap_deg(x[1] * RAD_TO_DEG)
-    inside = abs(final_b) <= angle_tol and abs(final_p) <= angle_tol and abs(x[2]) <= rate_tol and abs(x[3]) <= rate_tol
-    return final_b, final_p, inside
-
-
-@kernel
-def _peak(peak, value):
-    """max(peak, |value|), NaN once either is NaN (numpy's max over the rows)."""
-    return math.nan if math.isnan(value) or math.isnan(peak) else max(peak, abs(value))
-
-
-@kernel
 def _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a):
     trace[r, 0], trace[r, 1], trace[r, 2] = t, x[0] * RAD_TO_DEG, x[1] * RAD_TO_DEG
     trace[r, 3], trace[r, 4] = x[2], x[3]
@@ -157,13 +134,9 @@ def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep):
     tau = tau_ref = 0.0
     i_a = v_a = 0.0
     mode, engaged, n_next = 0, False, 0
-    peak_tau = peak_i = 0.0
-    last_out, r, status = -1, 0, pk.OK
-    t_last = 0.0
-    final_b = final_p = math.nan
-    angle_tol, rate_tol, window = criterion[0], criterion[1], criterion[2]
-    late_from = ((n_steps // n_out) * n_out) * h - window - TIME_TOL   # the rows of the last window
-    late_b = late_p = 0.0
+    r, status = 0, pk.OK
+    ev = balance.start()
+    late_from = ((n_steps // n_out) * n_out) * h - criterion[2] - TIME_TOL   # the rows of the last window
     x_sampled, steady_control = x, False
     sensed, ring = sk.initial_state(S), np.zeros((int(S.delay) + 1, 4))
     memory = np.zeros(throw.STATE_LENGTH if C.strategy == laws.LEARNED_THROW else
@@ -210,13 +183,8 @@ def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep):
         if k % n_out == 0:
             if keep:
                 _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a)
-            final_b, final_p, inside = _evaluate_row(x, angle_tol, rate_tol)
-            if not inside:
-                last_out = r
-            if t >= late_from:
-                late_b, late_p = _peak(late_b, final_b), _peak(late_p, final_p)
-            peak_tau, peak_i = _peak(peak_tau, tau), _peak(peak_i, i_a)
-            t_last = t
+            ev = balance.observe(ev, t, x[0] * RAD_TO_DEG, x[1] * RAD_TO_DEG, x[2], x[3], tau, i_a, late_from,
+                                 criterion)
             r += 1
         if k < n_steps and k % n_plant == 0:
             if not math.isfinite(tau):
@@ -233,16 +201,12 @@ def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep):
                 # again (a law without memory), so every later step repeats this one exactly; the remaining rows
                 # equal this row
                 rows_end = n_steps // n_out + 1
-                if r < rows_end:
-                    final_b, final_p, inside = _evaluate_row(x, angle_tol, rate_tol)
-                    if not inside:
-                        last_out = rows_end - 1
-                    late_b, late_p = _peak(late_b, final_b), _peak(late_p, final_p)   # the last row is late
-                    peak_tau = _peak(peak_tau, tau)
+                if r < rows_end:   # the rows to the end are one row, the last one late
+                    ev = balance.observe(ev, ((rows_end - 1) * n_out) * h, x[0] * RAD_TO_DEG, x[1] * RAD_TO_DEG,
+                                         x[2], x[3], tau, i_a, late_from, criterion)
                     if keep:
                         for j in range(r, rows_end):
                             _record(trace, j, (j * n_out) * h, x, tau, tau_ref, 0.0, mode, at_b, at_p, i_a, v_a)
-                    t_last = ((rows_end - 1) * n_out) * h
                     r = rows_end
                 break
     if status != pk.OK:
@@ -250,15 +214,7 @@ def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep):
         for j in range(1, N_RESULTS):
             result[j] = math.nan
         return status, r
-    if last_out == r - 1:
-        ttb = math.nan
-    elif last_out < 0:
-        ttb = 0.0
-    else:
-        ttb = ((last_out + 1) * n_out) * h
-    result[0] = 1.0 if not math.isnan(ttb) and ttb <= t_last - window + TIME_TOL else 0.0
-    result[1], result[2], result[3], result[4], result[5] = ttb, peak_tau, peak_i, final_b, final_p
-    result[6], result[7] = late_b, late_p
+    balance.verdict(ev, criterion, result)
     return status, r
 
 

@@ -24,23 +24,17 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from plant.tolerances import TIME_TOL
-
-from . import recording
-from .numbers import wrap_deg
+from . import criterion, recording
+from .criterion import BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW, CRITERION
 from .parameters import parameters, si_name
 from .scenario import Scenario, disturbance_field, parse_value
 
-BALANCE_WINDOW = 0.5  # s
-BALANCE_ANGLE_DEG = 0.05  # deg
-BALANCE_RATE = 0.01  # rad/s
 BALANCE_TEXT = (f"both angles within {BALANCE_ANGLE_DEG} deg of upright and both rates within {BALANCE_RATE} rad/s "
                 f"over the last {BALANCE_WINDOW} s of the run")
 #: Points per Dask task, by engine: enough to hide the task overhead, few enough to balance the cores.
 POINTS_PER_TASK = {"batch": 100, "scalar": 4}
 ENGINES = tuple(POINTS_PER_TASK)
-RESULT_FIELDS = ("balanced", "time_to_balance", "peak_tau", "peak_i_a", "final_theta_b_deg", "final_theta_p_deg",
-                 "late_theta_b_deg", "late_theta_p_deg", "error")
+RESULT_FIELDS = (*criterion.FIELDS, "error")
 ROA_AXES = (("theta_b_deg", "plant.theta_b0_deg"), ("theta_p_deg", "plant.theta_p0_deg"),
             ("omega_b", "plant.omega_b0"), ("omega_p", "plant.omega_p0"))
 
@@ -75,17 +69,12 @@ def parse_range(text: str, what: str) -> np.ndarray:
 
 def time_to_balance(rows: np.ndarray) -> float:
     """The first recorded instant from which the state stays balanced to the end; NaN if the end is not."""
-    inside = ((np.abs(wrap_deg(rows["theta_b_deg"])) <= BALANCE_ANGLE_DEG)
-              & (np.abs(wrap_deg(rows["theta_p_deg"])) <= BALANCE_ANGLE_DEG)
-              & (np.abs(rows["omega_b"]) <= BALANCE_RATE) & (np.abs(rows["omega_p"]) <= BALANCE_RATE))
-    if not inside[-1]:
-        return math.nan
-    outside = np.flatnonzero(~inside)
-    return float(rows["time"][outside[-1] + 1] if outside.size else rows["time"][0])
+    return evaluate(rows)["time_to_balance"]
 
 
 def evaluate(rows: np.ndarray) -> dict[str, float]:
-    """The numbers of one run, as the sweeps record them.
+    """The numbers of one run, as the sweeps record them: the batch engine's criterion (orchestrator.criterion)
+    applied to its rows.
 
     Parameters
     ----------
@@ -99,15 +88,15 @@ def evaluate(rows: np.ndarray) -> dict[str, float]:
         0.5 s), time_to_balance [s] (NaN if it does not), peak_tau [N m], peak_i_a [A], the final
         angles [deg], the largest |θb| and |θp| over the last 0.5 s (late_*, deg, wrapped), error (0).
     """
-    t = time_to_balance(rows)
-    late = rows["time"] >= rows["time"][-1] - BALANCE_WINDOW - TIME_TOL
-    return {"balanced": int(not math.isnan(t) and t <= rows["time"][-1] - BALANCE_WINDOW + TIME_TOL),
-            "time_to_balance": t, "peak_tau": float(np.abs(rows["tau"]).max()),
-            "peak_i_a": float(np.abs(rows["i_a"]).max()),
-            "final_theta_b_deg": float(wrap_deg(rows["theta_b_deg"][-1])),
-            "final_theta_p_deg": float(wrap_deg(rows["theta_p_deg"][-1])),
-            "late_theta_b_deg": float(np.abs(wrap_deg(rows["theta_b_deg"][late])).max()),
-            "late_theta_p_deg": float(np.abs(wrap_deg(rows["theta_p_deg"][late])).max()), "error": 0}
+    ev = criterion.start()
+    late_from = criterion.late_from(float(rows["time"][-1]))
+    columns = ("time", "theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau", "i_a")
+    for row in zip(*(rows[c].tolist() for c in columns), strict=True):
+        ev = criterion.observe(ev, *row, late_from, CRITERION)
+    result = np.zeros(len(criterion.FIELDS))
+    criterion.verdict(ev, CRITERION, result)
+    numbers = {name: float(v) for name, v in zip(criterion.FIELDS, result.tolist(), strict=True)}
+    return numbers | {"balanced": int(numbers["balanced"]), "error": 0}
 
 
 def failed() -> dict[str, float]:
