@@ -10,7 +10,6 @@ C (``two``), so that the compiler cannot turn it into x·x.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import numpy as np
 
@@ -39,84 +38,19 @@ _OPTIONS = {"strategy": STRATEGIES, "u0_mode": U0_MODES, "pfl_inertia": PFL_INER
 
 
 
-class ControllerConstants(NamedTuple):
-    """What the laws read: the model (plant.kernels's fields), Eq. 3.19's and K_pτ's terms, the gains, the
-    parameters (``PARAMETERS``, in their units; options as codes)."""
-
-    m11_0: float
-    m12_0: float
-    m22: float
-    h: float
-    gb: float
-    gp: float
-    jt0: float
-    """m_b·r_b², Eq. 3.19 [kg m²]"""
-    jt1: float
-    """m_p·l², Eq. 3.19 [kg m²]"""
-    jl1: float
-    """m_p·l, the listings' J_tot (docs/errata.md item 5) [kg m]"""
-    kp0: float
-    """1 + m_b·r_b²/(m_p·r_p²) + (l/r_p)², K_pτ of Eq. 3.20b [1]"""
-    two_lr: float
-    """2·l/r_p, K_pτ of Eq. 3.20b [1]"""
-    two: float
-    """2.0, the exponent of sin²θ"""
-    lqr_k0: float
-    lqr_k1: float
-    lqr_k2: float
-    lqr_k3: float
-    pfl_k0: float
-    pfl_k1: float
-    pfl_k2: float
-    pfl_k3: float
-    strategy: float
-    sample_period: float
-    limit_torque: float
-    tau_max: float
-    balance: float
-    roa_b: float
-    roa_p: float
-    beta_1: float
-    beta_2: float
-    kp: float
-    kd: float
-    u0_mode: float
-    u0_gain: float
-    u0_limit: float
-    alpha: float
-    pfl_inertia: float
-    lambda_1: float
-    phi_1: float
-    k_p1: float
-    k_d1: float
-    k_e1: float
-    zeta: float
-    k_p2: float
-    k_d2: float
-    phi_2: float
-    lambda_a: float
-    r: float
-    mu: float
-    epsilon: float
-    throw_rate: float
-    throw_slope: float
-    throw_start: float
-    catch_theta_b: float
-    catch_band: float
-    flight_kp: float
-    flight_kd: float
-    id_prior: float
-    id_torque_equation: float
-    lqr_q: float
-    lqr_r: float
-    theta_b_lim: float
-    """the model's limits [rad] (the learned throw's stops)"""
-    theta_p_lim: float
-    throw_k0: float
-    """the learned throw's first balance gain: the sampled-loop LQR of the model (controller.throw.redesign)"""
-    throw_k1: float
-    throw_k2: float
-    throw_k3: float
+#: the terms of Eq. 3.19 and K_pτ: m_b·r_b² and m_p·l [kg m²] of J_tot, m_p·l [kg m] of the listings' J_tot
+#: (docs/errata.md item 5), 1 + m_b·r_b²/(m_p·r_p²) + (l/r_p)² and 2·l/r_p of K_pτ (Eq. 3.20b), and 2.0, the
+#: exponent of sin²θ
+TERMS = ("jt0", "jt1", "jl1", "kp0", "two_lr", "two")
+#: the gains: the LQR's (Eq. 4.16), the PFL-LQR's (Eq. 4.40) and the learned throw's first (its sampled-loop LQR
+#: on the model, controller.throw.redesign), each on (θb, θp, ωb, ωp)
+GAINS = tuple(f"{gain}_k{i}" for gain in ("lqr", "pfl", "throw") for i in range(4))
+#: the model's limits [rad] (the learned throw's stops)
+LIMITS = ("theta_b_lim", "theta_p_lim")
+ControllerConstants = pk.constants_type(
+    "ControllerConstants", pk.AcrobotConstants._fields, TERMS, GAINS, LIMITS, PARAMETERS,
+    doc="What the laws read: the model (plant.kernels.AcrobotConstants), TERMS, GAINS, LIMITS and the "
+        "parameters (PARAMETERS, in their units; options as codes).")
 
 
 def controller_constants(model, params: ControllerParams, K, K_pfl, K_throw=(math.nan,) * 4) -> ControllerConstants:
@@ -126,13 +60,11 @@ def controller_constants(model, params: ControllerParams, K, K_pfl, K_throw=(mat
     lr = p.l / p.r_p
     values = {name: float(_OPTIONS[name][getattr(params, name)] if name in _OPTIONS else getattr(params, name))
               for name in PARAMETERS}
+    gains = dict(zip(GAINS, (float(k) for k in (*K, *K_pfl, *K_throw)), strict=True))
     return ControllerConstants(
         *model.constants, jt0=p.m_b * p.r_b**2, jt1=p.m_p * p.l**2, jl1=p.m_p * p.l,
         kp0=1.0 + p.m_b * p.r_b**2 / (p.m_p * p.r_p**2) + lr * lr, two_lr=2.0 * lr, two=2.0,
-        lqr_k0=K[0], lqr_k1=K[1], lqr_k2=K[2], lqr_k3=K[3],
-        pfl_k0=K_pfl[0], pfl_k1=K_pfl[1], pfl_k2=K_pfl[2], pfl_k3=K_pfl[3], theta_b_lim=p.theta_b_lim,
-        theta_p_lim=p.theta_p_lim, throw_k0=K_throw[0], throw_k1=K_throw[1], throw_k2=K_throw[2],
-        throw_k3=K_throw[3], **values)
+        theta_b_lim=p.theta_b_lim, theta_p_lim=p.theta_p_lim, **gains, **values)
 
 
 @kernel

@@ -9,24 +9,14 @@ disturbance torque τd on the bicycle's ground joint (Eq. 4.34). Generalised for
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import numpy as np
 
 from . import kernels
+from .kernels import AcrobotConstants
 from .params import PlantParams
 
-
-class AcrobotConstants(NamedTuple):
-    """The constants of Eq. 3.9c and 3.11: M(θ) = [[m11_0 + 2h·cosθp, m12_0 + h·cosθp], [·, m22]],
-    G(θ) = [−gb·sinθb − gp·sin(θb+θp), −gp·sin(θb+θp)]. [kg m², N m]"""
-
-    m11_0: float
-    m12_0: float
-    m22: float
-    h: float
-    gb: float
-    gp: float
+__all__ = ["Acrobot", "AcrobotConstants"]
 
 
 class Acrobot:

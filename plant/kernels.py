@@ -27,28 +27,30 @@ OK, EVENTS, NONFINITE = 0, 1, 2
 MAX_EVENTS_PER_SUBSTEP = 8
 
 
-class PlantConstants(NamedTuple):
-    """The constants of Eq. 3.9c and 3.11 (``AcrobotConstants``) and the limits of Sec. 3.6.
-
-    M(θ) = [[m11_0 + 2h·cosθp, m12_0 + h·cosθp], [·, m22]], G(θ) = [−gb·sinθb − gp·sin(θb+θp), −gp·sin(θb+θp)].
-    """
+class AcrobotConstants(NamedTuple):
+    """The constants of Eq. 3.9c and 3.11: M(θ) = [[m11_0 + 2h·cosθp, m12_0 + h·cosθp], [·, m22]],
+    G(θ) = [−gb·sinθb − gp·sin(θb+θp), −gp·sin(θb+θp)]; h = m_p·r_p·l, gb = (m_b·r_b + m_p·l)·g,
+    gp = m_p·r_p·g. [kg m², N m]"""
 
     m11_0: float
-    """[kg m²]"""
     m12_0: float
-    """[kg m²]"""
     m22: float
-    """[kg m²]"""
     h: float
-    """m_p·r_p·l [kg m²]"""
     gb: float
-    """(m_b·r_b + m_p·l)·g [N m]"""
     gp: float
-    """m_p·r_p·g [N m]"""
-    theta_b_lim: float
-    """the bicycle's limit [rad]"""
-    theta_p_lim: float
-    """the pendulum's limit [rad]"""
+
+
+def constants_type(name: str, *groups, doc: str = ""):
+    """A named tuple of floats whose fields are the groups' names, in order (a kernels' constants)."""
+    fields = [field for group in groups for field in group]
+    cls = NamedTuple(name, [(field, float) for field in fields])
+    cls.__doc__ = doc
+    return cls
+
+
+#: ``AcrobotConstants`` and the limits of Sec. 3.6, theta_b_lim and theta_p_lim [rad]
+PlantConstants = constants_type("PlantConstants", AcrobotConstants._fields, ("theta_b_lim", "theta_p_lim"),
+                                doc="The Acrobot's constants (AcrobotConstants) and its limits θb_lim, θp_lim [rad].")
 
 
 # ----- Acrobot, plant.dynamics -------------------------------------------------------------
@@ -108,7 +110,12 @@ def pfl_torque(P, x, u):
 # ----- limit laws, plant.limits ------------------------------------------------------------
 @kernel
 def limit_accelerations(P, lm, x, tau, tau_d, at_b, at_p):
-    """The accelerations with a link held on its limit (plant.limits, limit model ``lm``)."""
+    """(θ̈b, θ̈p) [rad/s²] with the links at_b, at_p (−1/0/+1) held on their limits, limit model ``lm``.
+
+    thesis: a held link's acceleration is grounded, the other keeps the free dynamics, actuator torque into
+    the pendulum's limit is blocked (Fig. 3.5). contact: the stop's reaction is solved for, so that the
+    resting link's acceleration is exactly zero (plant.limits).
+    """
     if lm == THESIS:
         if at_p * tau > 0.0:
             tau = 0.0
@@ -127,7 +134,13 @@ def limit_accelerations(P, lm, x, tau, tau_d, at_b, at_p):
 
 @kernel
 def release(P, lm, x, tau, tau_d, at_b, at_p):
-    """The held flags after checking whether a held link leaves its limit (plant.limits)."""
+    """The links still held (at_b, at_p) at the start of a sub-step.
+
+    thesis: a link whose free acceleration, with the torque acting, points away leaves its limit (Sec. 3.6).
+    contact: the active set of the two-contact complementarity problem: a stop stays active while its
+    reaction pushes, a released link must not accelerate into its stop; the candidates are enumerated, most
+    constrained first (M positive definite makes the consistent one unique).
+    """
     if lm == THESIS:
         ab, ap = accelerations(P, x, tau, tau_d)
         if at_b and ab * at_b < 0.0:
@@ -173,7 +186,13 @@ def _project(m11, m12, m22, wb, wp, lock_b, lock_p):
 
 @kernel
 def impact(P, lm, x, hit_b, hit_p, at_b, at_p):
-    """The rates (θ̇b, θ̇p) after the links ``hit_b``, ``hit_p`` hit their limits (plant.limits, limit model ``lm``)."""
+    """The rates (θ̇b, θ̇p) [rad/s] after the links ``hit_b``, ``hit_p`` (−1/0/+1) reach their limits, the links
+    at_b, at_p resting on theirs.
+
+    thesis: the link that reaches its limit stops, the other keeps its speed (Fig. 3.5). contact: a plastic
+    impact, q̇⁺ = (I − M⁻¹Jᵀ(JM⁻¹Jᵀ)⁻¹J) q̇⁻; a resting stop joins it only if its impulse pushes, and a
+    resting link the impact would lift off slower than V_REST stays on its stop.
+    """
     if lm == THESIS:
         return (0.0 if (hit_b or at_b) else x[2]), (0.0 if (hit_p or at_p) else x[3])
     m11, m12, m22 = mass_terms(P, x[1])
@@ -201,10 +220,10 @@ def impact(P, lm, x, hit_b, hit_p, at_b, at_p):
     return _project(m11, m12, m22, wb, wp, True, True)
 
 
-# ----- BicyclePlant, plant.simulator -------------------------------------------------------
+# ----- integration with located limit crossings (BicyclePlant, plant.simulator) -----------
 @kernel
 def derivative(P, lm, x, tau, tau_d, at_b, at_p):
-    """ẋ with the held links' constraints (BicyclePlant._deriv)."""
+    """ẋ = (θ̇b, θ̇p, θ̈b, θ̈p) of Eq. 3.18 with the held links' constraints (a held link does not move)."""
     if lm != NONE and (at_b or at_p):
         ab, ap = limit_accelerations(P, lm, x, tau, tau_d, at_b, at_p)
         return (0.0 if at_b else x[2]), (0.0 if at_p else x[3]), ab, ap
@@ -214,7 +233,7 @@ def derivative(P, lm, x, tau, tau_d, at_b, at_p):
 
 @kernel
 def rk4(P, lm, x, h, tau, tau_d, at_b, at_p, k1):
-    """One classical RK4 step of length h from x (BicyclePlant._rk4), k1 given."""
+    """One classical RK4 step of length h [s] from x with τ, τd held and the held links fixed, k1 = ẋ(x) given."""
     hh = 0.5 * h
     x0, x1, x2, x3 = x
     k2 = derivative(P, lm, (x0 + hh * k1[0], x1 + hh * k1[1], x2 + hh * k1[2], x3 + hh * k1[3]), tau, tau_d,
@@ -237,12 +256,18 @@ def _g(a, b, c, d, side, t):
 
 @kernel
 def hermite_crossing(p0, d0, p1, d1, level, side):
-    """plant.simulator._hermite_crossing; NaN for None."""
+    """Smallest t in [0, 1] at which the cubic Hermite p(t) (p(0)=p0, p'(0)=d0, p(1)=p1, p'(1)=d1)
+    reaches ``level`` from inside (side·(p − level) < 0 before), or NaN if it stays inside.
+
+    Between consecutive critical points the cubic is monotonic, so the first sign change of
+    g = side·(p − level) on the ordered points {0, critical points, 1} brackets the crossing
+    (60 bisections). A path that starts on the level and does not come inside first gives t = 0.
+    """
     a = 2.0 * p0 + d0 - 2.0 * p1 + d1
     b = -3.0 * p0 - 2.0 * d0 + 3.0 * p1 - d1
     c = d0
     d = p0 - level
-    # critical points in (0, 1), plant.simulator._derivative_roots
+    # critical points in (0, 1): the real roots of 3a·t² + 2b·t + c (the stable quadratic formula)
     r1 = r2 = math.nan
     if a != 0.0:
         disc = b * b - 3.0 * a * c
@@ -333,7 +358,10 @@ def first_crossing(P, lm, x0, f0, x1, T, tau, tau_d, at_b, at_p):
 
 @kernel
 def substep_limited(P, lm, x, at_b, at_p, dt, tau, tau_d):
-    """One sub-step of BicyclePlant._substep_limited. Returns (status, x, at_b, at_p)."""
+    """One RK4 sub-step of dt [s] with the limits: releases decided at its start, a free link that reaches its
+    limit located on the sub-step's cubic Hermite interpolant, integrated to that instant, put on the limit,
+    the impact law applied, and the rest of the sub-step integrated in the new mode (at most
+    MAX_EVENTS_PER_SUBSTEP events). Returns (status, x, at_b, at_p)."""
     remaining = dt
     may_release = True
     for _ in range(MAX_EVENTS_PER_SUBSTEP):
@@ -375,7 +403,8 @@ def substep_limited(P, lm, x, at_b, at_p, dt, tau, tau_d):
 
 @kernel
 def step(P, lm, x, at_b, at_p, n_sub, dt, tau, tau_d):
-    """BicyclePlant.step: n_sub RK4 sub-steps of dt with τ, τd held. Returns (status, x, at_b, at_p)."""
+    """n_sub RK4 sub-steps of dt [s] with τ, τd [N m] held (``BicyclePlant.step``). Returns (status, x, at_b,
+    at_p)."""
     for _ in range(n_sub):
         if lm != NONE:
             status, x, at_b, at_p = substep_limited(P, lm, x, at_b, at_p, dt, tau, tau_d)
