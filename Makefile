@@ -24,7 +24,7 @@ fmus: $(FMU_STAMP)
 
 # the batch engine, compiled by numba into its cache (recompiled when a module compiled into it changes)
 BATCH_STAMP := build/.batch-compiled
-BATCH_SOURCES := $(wildcard plant/*.py controller/*.py motor/*.py orchestrator/batch.py)
+BATCH_SOURCES := $(wildcard plant/*.py controller/*.py motor/*.py) orchestrator/batch.py orchestrator/engine.py orchestrator/criterion.py
 $(BATCH_STAMP): $(STAMP) $(BATCH_SOURCES)
 	mkdir -p build
 	$(PY) -m orchestrator.batch

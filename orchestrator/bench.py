@@ -1,6 +1,7 @@
-"""Benchmark: the default scenario for 10 s of simulated time, three ways in one process.
+"""Benchmark: the default scenario for 10 s of simulated time, four ways in one process.
 
-direct (in-process Python models), the fmpy master (this package) and libcosim (libcosimpy,
+direct (the batch engine's loop over the models' kernels, numba's build), direct uncompiled (the same
+kernels as Python, the arithmetic the FMUs run), the fmpy master (this package) and libcosim (libcosimpy,
 from the same .ssp: same FMUs, parameters and step sizes). The push is left out so that
 all three do the same work (libcosim has no input for it). Prints wall times, real-time
 factors and ratios measured in this run.
@@ -46,9 +47,15 @@ def main() -> int:
     timings = {}
     import scipy.linalg  # noqa: F401 - imported before timing: the direct run designs its LQR gains with it
 
+    from .batch import prepare, simulate_batch
+
+    prepare()
     start = time.perf_counter()
     simulate_direct(scenario.to_setup())
     timings["direct"] = time.perf_counter() - start
+    start = time.perf_counter()
+    simulate_batch([scenario.to_setup()], traces=True, compiled=False)
+    timings["direct, Python"] = time.perf_counter() - start
     with tempfile.TemporaryDirectory() as tmp:
         ssp = make_ssp(scenario, DEFAULT_FMU_DIR, Path(tmp) / "default.ssp")
         start = time.perf_counter()
@@ -59,10 +66,12 @@ def main() -> int:
         except ImportError:
             print("libcosimpy is not installed: `pip install libcosimpy`")
     print(f"default scenario, {SIM_TIME:g} s simulated, three FMUs (plant and drive 0.1 ms, controller 1 ms)")
-    print(f"{'run':14s} {'wall [s]':>9s} {'real-time factor':>17s}")
+    print(f"{'run':16s} {'wall [s]':>9s} {'real-time factor':>17s}")
     for name, wall in timings.items():
-        print(f"{name:14s} {wall:9.2f} {SIM_TIME / wall:17.2f}")
-    print(f"master / direct   = {timings['fmpy master'] / timings['direct']:.2f}  (target <= 2)")
+        print(f"{name:16s} {wall:9.2f} {SIM_TIME / wall:17.2f}")
+    print(f"master / direct, Python = {timings['fmpy master'] / timings['direct, Python']:.2f}  (target <= 2: "
+          "the master's cost over the FMUs' own arithmetic)")
+    print(f"master / direct   = {timings['fmpy master'] / timings['direct']:.2f}  (the compiled single run)")
     if "libcosim" in timings:
         print(f"master / libcosim = {timings['fmpy master'] / timings['libcosim']:.2f}  (target < 1)")
     return 0

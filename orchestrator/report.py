@@ -485,8 +485,11 @@ def _cost(name: str) -> float:
 
 def _run_all(jobs: list[tuple[str, dict]], workers: int | None = None, log=sys.stderr) -> dict:
     """Run the jobs in worker processes, longest first; returns {(name, changes as key): rows}."""
+    from .batch import prepare
+
     order = sorted(jobs, key=lambda j: -_cost(j[0]) / j[1].get("period_factor", 1.0))
     results = {}
+    prepare(announce=lambda text: print(text, file=log, flush=True))   # once, before the workers load its build
     with ProcessPoolExecutor(workers or os.cpu_count() or 1) as pool:
         for i, (name, changes, rows) in enumerate(pool.map(_run_named, order), 1):
             results[_key(name, changes)] = rows

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from controller.fmu_values import GAINS, gain_names
+from controller.params import PLANT_MODEL_FIELDS
 from plant import BicyclePlant, Pulse
 
 from .direct import Rates, Setup, base_steps, check_push
@@ -27,7 +28,6 @@ from .parameters import (
     DISTURBANCE_NAMES,
     controller_from,
     motor_from,
-    parameter_table,
     plant_from,
     resolve_name,
     sensors_from,
@@ -59,7 +59,6 @@ def parse_value(raw: str, text: str) -> Any:
 SYSTEMS = {"ideal": ("controller", "plant"), "motor": ("controller", "motor", "plant"),
            "ideal_sensors": ("sensors", "controller", "plant"),
            "motor_sensors": ("sensors", "controller", "motor", "plant")}
-PHYSICAL_PLANT_NAMES = [n for n in parameter_table("plant") if n in parameter_table("controller")]  # the model
 GAIN_NAMES = {gain: gain_names(gain) for gain in GAINS}
 
 
@@ -148,7 +147,7 @@ class Scenario:
             for name, field_name in DISTURBANCE_NAMES.items():
                 values[name] = getattr(self.disturbance, field_name)
         if instance == "controller":
-            for name in PHYSICAL_PLANT_NAMES:
+            for name in PLANT_MODEL_FIELDS:
                 if name in self.params["plant"] and name not in values:
                     values[name] = self.params["plant"][name]
         return values
