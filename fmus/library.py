@@ -46,13 +46,17 @@ def compiler_version() -> str:
     return (result.stdout.splitlines() or ["cc ?"])[0].strip()
 
 
-def compile_library(out: Path) -> Path:
-    """Compile the export library to ``out``; RuntimeError with the compiler's output on failure."""
-    out = Path(out)
+def compile_library(out: Path, source: Path = SOURCE) -> Path:
+    """Compile the export library from ``source`` to ``out``; RuntimeError with the compiler's output on
+    failure. The compiler runs in the source's folder on the bare file name, and every folder it is
+    given is mapped away (-ffile-prefix-map), so the bytes do not depend on where the checkout lives."""
+    out, source = Path(out).resolve(), Path(source).resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
-    cmd = [compiler(), *CFLAGS, f"-I{sysconfig.get_paths()['include']}", f"-I{fmi2_include_dir()}",
-           "-o", str(out), str(SOURCE), *LDFLAGS]
-    result = subprocess.run(cmd, capture_output=True, text=True)
+    include, fmi2 = sysconfig.get_paths()["include"], fmi2_include_dir()
+    maps = [f"-ffile-prefix-map={source.parent}=.", f"-ffile-prefix-map={include}=python",
+            f"-ffile-prefix-map={fmi2}=fmi2"]
+    cmd = [compiler(), *CFLAGS, *maps, f"-I{include}", f"-I{fmi2}", "-o", str(out), source.name, *LDFLAGS]
+    result = subprocess.run(cmd, capture_output=True, text=True, cwd=source.parent)
     if result.returncode != 0:
-        raise RuntimeError(f"compiling {SOURCE.name} failed:\n{result.stderr.strip()}")
+        raise RuntimeError(f"compiling {source.name} failed:\n{result.stderr.strip()}")
     return out

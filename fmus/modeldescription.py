@@ -213,12 +213,16 @@ def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
 
 
 _FIXED_DATE = (1980, 1, 1, 0, 0, 0)
+#: The FMU's guid again, where the slave finds it to check the host's fmuGUID.
+GUID_ENTRY = "resources/guid.txt"
 
 
 def rezip_fmu(fmu: Path, md_transform, extra: dict[str, bytes] | None = None, keep=lambda name: True) -> str:
     """Rewrite ``fmu`` in place, deterministically: sorted entries, fixed dates and permissions, no
     bytecode; entries for which ``keep(name)`` is false dropped, ``extra`` entries added; guid =
-    uuid5 of a hash of all entries. Returns the guid.
+    uuid5 of a hash of all entries, also written to ``GUID_ENTRY`` (hosts such as fmpy's simulate_fmu
+    unzip only binaries/ and resources/, so the slave reads the guid it checks from there). Returns the
+    guid.
 
     Parameters
     ----------
@@ -247,6 +251,7 @@ def rezip_fmu(fmu: Path, md_transform, extra: dict[str, bytes] | None = None, ke
         h.update(md if n == "modelDescription.xml" else entries[n])
     guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, "acrobike:" + h.hexdigest())) + "}"
     entries["modelDescription.xml"] = md.replace(f'guid="{_PLACEHOLDER_GUID}"'.encode(), f'guid="{guid}"'.encode(), 1)
+    entries[GUID_ENTRY] = guid.encode() + b"\n"  # derived from the hash, so not part of it
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w") as z:
         for n in sorted(entries):

@@ -83,24 +83,38 @@ def load(fmu_paths):
         f.close()
 
 
-@pytest.fixture(scope="session")
-def chost(tmp_path_factory) -> Path:
-    """fmus/examples/chost.c, compiled: a C host that calls only standard FMI functions."""
+def compile_c_host(tmp_path_factory, source: Path, *libs: str) -> Path:
+    """A C host compiled from ``source`` against fmpy's FMI 2.0 headers, into a fresh folder."""
     import shutil
-    import subprocess
 
     import fmpy
-
-    import fmus
 
     cc = shutil.which("cc")
     if cc is None:
         pytest.fail("no C compiler (cc) on this system; the FMUs' export library needs one too")
-    exe = tmp_path_factory.mktemp("chost") / "chost"
-    source = Path(fmus.__file__).parent / "examples" / "chost.c"
+    exe = tmp_path_factory.mktemp(source.stem) / source.stem
     include = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run([cc, "-O2", "-Wall", f"-I{include}", "-o", str(exe), str(source), "-ldl", "-lm"], check=True)
+    subprocess.run([cc, "-O2", "-Wall", f"-I{include}", "-o", str(exe), str(source), *libs, "-ldl", "-lm"],
+                   check=True)
     return exe
+
+
+@pytest.fixture(scope="session")
+def chost(tmp_path_factory) -> Path:
+    """fmus/examples/chost.c, compiled: a C host that calls only standard FMI functions."""
+    import fmus
+
+    return compile_c_host(tmp_path_factory, Path(fmus.__file__).parent / "examples" / "chost.c")
+
+
+def host_environment() -> dict[str, str]:
+    """This process's environment with the lines of ``acrobike host-env`` instead of its own
+    LD_PRELOAD, PYTHONPATH and PYTHONHOME: what a C host needs to run the FMUs."""
+    from fmus import host_env_lines
+
+    env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONPATH", "PYTHONHOME")}
+    env.update(line.split("=", 1) for line in host_env_lines())
+    return env
 
 
 def run_children(args_list, timeout=120, parallel=4):

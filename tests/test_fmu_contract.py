@@ -220,8 +220,24 @@ def test_variable_steps_of_the_plant_and_the_drive(load):
     for h in (1e-4, 5e-4, 5e-5, 5e-5, 2.5e-5, 2.5e-5, 2.5e-5):  # multiples and fractions of T_s
         assert d.step(t, h) == 0
         t += h
-    assert d.step(t, 1.5e-4) == DISCARD
-    assert "neither an integer multiple nor an integer fraction of T_s" in last_error(d)
+    assert d.step(t, 1.37e-4) == DISCARD
+    assert "neither an integer multiple nor an integer fraction of T_s = 0.0001 s, nor a sum m*T_s + T_s/k" \
+        in last_error(d)
+
+
+def test_the_drive_takes_a_multiple_plus_a_fraction_of_t_s_in_two_pieces(load):
+    """1.5e-4 s = T_s + T_s/2 (T_s = 1e-4 s): the drive integrates it as those two steps, bit for bit,
+    and (T_s/2 away from its grid) the next steps still sample at n*T_s."""
+    a, b = load("DCMotorDrive").init(), load("DCMotorDrive").init()
+    t = 0.0
+    for k in range(6):
+        for f in (a, b):
+            f.set(tau_ref=5.0 * math.sin(40 * t), omega_p=2.0)
+        assert a.step(t, 1.5e-4) == 0, a.log
+        assert b.step(t, 1e-4) == 0 and b.step(t + 1e-4, 5e-5) == 0
+        t = (k + 1) * 1.5e-4
+    assert a.get("tau", "i_a", "v_a", "omega_m") == b.get("tau", "i_a", "v_a", "omega_m")
+    assert abs(a.get("i_a")) > 0.1, "the drive drives"
 
 
 @pytest.mark.parametrize("model", MODELS)

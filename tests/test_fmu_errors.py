@@ -132,9 +132,10 @@ def test_step_at_the_wrong_time_is_discarded(load, model):
 
 
 def test_motor_refuses_a_step_that_does_not_fit_its_sample_period(load):
+    """1.37e-4 s is neither m*T_s, T_s/m nor m*T_s + T_s/k (T_s = 1e-4 s)."""
     f = load("DCMotorDrive").init()
-    assert f.step(0.0, 1.5e-4) == DISCARD
-    assert "0.00015" in last_error(f) and "T_s = 0.0001" in last_error(f)
+    assert f.step(0.0, 1.37e-4) == DISCARD
+    assert "0.000137" in last_error(f) and "T_s = 0.0001" in last_error(f)
     assert f.step(0.0, 2e-4) == 0
 
 

@@ -6,7 +6,6 @@ stdout and stderr piped, as a test harness or a tool would run it.
 
 from __future__ import annotations
 
-import os
 import sys
 import zipfile
 from pathlib import Path
@@ -14,9 +13,7 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
-from fmus import host_env_lines
-
-from conftest import run_children
+from conftest import host_environment, run_children
 
 HOSTS = Path(__file__).parent / "hosts"
 #: children per case: a few in `make test`, 20 in `make test-slow` (an exit crash that shows once in
@@ -63,8 +60,7 @@ def test_c_host_exits_cleanly_without_any_non_standard_call(chost, fmu_paths, tm
         z.extractall(unzip)
     md = read_model_description(str(fmu_paths["BicycleAcrobot"]))
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONPATH", "PYTHONHOME")}
-    env.update(line.split("=", 1) for line in host_env_lines())
+    env = host_environment()
     args = [str(chost), str(unzip), "BicycleAcrobot", md.guid, "100", "0.001", str(vr["tau"]), str(vr["theta_p"])]
     import subprocess
 

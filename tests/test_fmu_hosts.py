@@ -12,6 +12,8 @@ import pytest
 
 from fmus import Fmu, host_env_lines
 
+from conftest import host_environment
+
 PLANT_OUT = ("theta_b", "theta_p", "omega_b", "omega_p", "energy")
 
 
@@ -41,8 +43,7 @@ def test_c_host_gets_the_same_numbers_as_fmpy(chost, fmu_paths, tmp_path):
     unzip = tmp_path / "fmu"
     with zipfile.ZipFile(path) as z:
         z.extractall(unzip)
-    env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONPATH", "PYTHONHOME")}
-    env.update(line.split("=", 1) for line in host_env_lines())
+    env = host_environment()
     args = [str(chost), str(unzip), "BicycleAcrobot", guid, str(n), repr(h), str(vr["tau"]),
             ",".join(str(vr[o]) for o in PLANT_OUT), *(f"{vr[k]}={v!r}" for k, v in params.items())]
     r = subprocess.run(args, env=env, capture_output=True, text=True, timeout=120)

@@ -104,7 +104,7 @@ def test_state_bytes_have_a_versioned_header_naming_the_fmu(stepped_plant):
     data = bytes(f.fmu.serializeFMUstate(state))
     f.fmu.freeFMUstate(state)
     guid = read_model_description(str(f.path)).guid.encode()
-    assert data.startswith(b"ACROBIKE\x01\x00") and b"BicycleAcrobot" in data[:40] and guid in data[:100]
+    assert data.startswith(b"ACROBIKE\x02\x00") and b"BicycleAcrobot" in data[:40] and guid in data[:100]
     assert b"pickle" not in data and b"\x80\x04" not in data[:20]
 
 

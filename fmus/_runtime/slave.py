@@ -11,42 +11,41 @@ import math
 import struct
 import traceback
 import weakref
-import xml.etree.ElementTree as ET
 import zlib
 from functools import partial
 from pathlib import Path
 
-from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
-from pythonfmu.enums import Fmi2Status
-
 from .plant.tolerances import RATIO_TOL
+from .pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from .pythonfmu.enums import Fmi2Status
 
 _TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
 
 #: FMU state layout, little-endian: magic, format version, model identifier, GUID (each a
-#: u16 length and UTF-8 bytes), time (f64), the parameter and input values (u32 count, f64 each,
-#: in valueReference order), the model's state (u32 count, f64 each), CRC-32 of all before it.
+#: u16 length and UTF-8 bytes), the FMI state it was taken in (u8, an index of PHASES), time (f64),
+#: the parameter and input values (u32 count, f64 each, in valueReference order), the model's state
+#: (u32 count, f64 each; none before initialisation has ended), CRC-32 of all before it.
 STATE_MAGIC = b"ACROBIKE"
-STATE_VERSION = 1
+STATE_VERSION = 2
+#: The FMI 2.0 states an instance can be in, as the export library names them (slave._phase).
+PHASES = ("instantiated", "initialization", "step", "terminated")
 
 
 class FmiError(Exception):
     """A call the FMU refuses; the export library returns fmi2Error and logs this message."""
 
 
-_GUIDS: dict[str, str | None] = {}
-
-
-def _guid_of(resources) -> str | None:
-    """The guid in the modelDescription.xml next to the resources folder, None if unreadable
-    (read once per folder)."""
-    key = str(resources)
-    if key not in _GUIDS:
-        try:
-            _GUIDS[key] = ET.parse(Path(key).parent / "modelDescription.xml").getroot().get("guid")
-        except (OSError, ET.ParseError, TypeError):
-            _GUIDS[key] = None
-    return _GUIDS[key]
+def _guid_of(resources) -> str:
+    """The FMU's guid, which the build writes to resources/guid.txt; FmiError if it cannot be read
+    (the GUID the host passes could not be checked)."""
+    path = Path(str(resources)) / "guid.txt"
+    try:
+        guid = path.read_text(encoding="utf-8").strip()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise FmiError(f"cannot read {path} to check the GUID: {exc}") from None
+    if not guid:
+        raise FmiError(f"{path} is empty")
+    return guid
 
 
 class AcrobikeSlave(Fmi2Slave):
@@ -70,9 +69,10 @@ class AcrobikeSlave(Fmi2Slave):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         self._guid = str(kwargs.get("guid") or "")
-        expected = _guid_of(self.resources) if self.resources else None
-        if self._guid and expected is not None and self._guid != expected:
-            raise FmiError(f"GUID {self._guid} does not match this FMU's {expected}")
+        if "guid" in kwargs:  # the export library always passes it; pythonfmu's builder never does
+            expected = _guid_of(self.resources)
+            if self._guid != expected:
+                raise FmiError(f"GUID {self._guid or '(empty)'} does not match this FMU's {expected}")
         # _values (parameters, inputs) and _outputs (outputs, calculated parameters) are changed in
         # place only: the readers below are bound to them
         self._values = {v["name"]: v["start"] for v in self.VARIABLES if v["causality"] in ("parameter", "input")}
@@ -284,23 +284,34 @@ class AcrobikeSlave(Fmi2Slave):
 
     # ----- FMU state: a fixed binary layout, never pickle ------------------------------
     def _get_fmu_state(self):
+        model_state = [] if self._model is None else [float(x) for x in self._model.get_state()]
         return self._encode_state(self._time, [float(self._values[v["name"]]) for v in self._state_variables],
-                                  [float(x) for x in self._model.get_state()])
+                                  model_state)
 
     def _set_fmu_state(self, state):
-        self._time, values, self._model = state
+        """Restore (phase, time, values, model): the instance is then in the FMI state the FMU state was
+        taken in (before initialisation has ended: no model, the outputs follow the parameters)."""
+        self._phase, self._time, values, self._model = state
         self._values.update(values)
-        self._publish_outputs()
+        self._outputs.clear()
+        if self._model is not None:
+            self._outputs.update((name, self._model.output(name)) for name in self._calculated)
+            self._publish_outputs()
 
     def _fmu_state_to_bytes(self, state):
         return state
 
     def _fmu_state_from_bytes(self, data):
-        """Decode and check state bytes: (time, values, restored model); FmiError if not this FMU's."""
-        time, numbers, model_state = self._decode_state(bytes(data))
+        """Decode and check state bytes: (phase, time, values, restored model or None); FmiError if not
+        this FMU's."""
+        phase, time, numbers, model_state = self._decode_state(bytes(data))
         values = {}
         for v, x in zip(self._state_variables, numbers, strict=True):
             values[v["name"]] = x if v["type"] == "Real" else (bool(x) if v["type"] == "Boolean" else int(x))
+        if phase in ("instantiated", "initialization"):
+            if model_state:
+                raise FmiError(f"not a state of this FMU: a model state in phase {phase}")
+            return phase, time, values, None
         try:
             if values == self._values and self._model is not None:
                 model = copy.copy(self._model)  # set_state replaces attributes, never mutates shared ones
@@ -309,20 +320,21 @@ class AcrobikeSlave(Fmi2Slave):
             model.set_state(model_state)
         except Exception as exc:  # noqa: BLE001
             raise FmiError(f"not a state of this FMU: {exc}") from None
-        return time, values, model
+        return phase, time, values, model
 
     def _encode_state(self, time, values, model_state) -> bytes:
         ident, guid = self.MODEL_IDENTIFIER.encode(), self._guid.encode()
         out = bytearray(STATE_MAGIC)
         out += struct.pack("<HH", STATE_VERSION, len(ident)) + ident
         out += struct.pack("<H", len(guid)) + guid
+        out += struct.pack("<B", PHASES.index(self._phase))
         out += struct.pack("<dI", time, len(values)) + struct.pack(f"<{len(values)}d", *values)
         out += struct.pack("<I", len(model_state)) + struct.pack(f"<{len(model_state)}d", *model_state)
         out += struct.pack("<I", zlib.crc32(out))
         return bytes(out)
 
     def _decode_state(self, data: bytes):
-        """(time, values, model state) from bytes of _encode_state; FmiError naming what is wrong."""
+        """(phase, time, values, model state) from bytes of _encode_state; FmiError naming what is wrong."""
         if len(data) < len(STATE_MAGIC) + 4 or not data.startswith(STATE_MAGIC):
             raise FmiError(f"not a state of this FMU: {len(data)} bytes without the acrobike state header")
         if struct.unpack("<I", data[-4:])[0] != zlib.crc32(data[:-4]):
@@ -337,6 +349,9 @@ class AcrobikeSlave(Fmi2Slave):
         guid = read.text("GUID")
         if guid != self._guid:
             raise FmiError(f"not a state of this FMU: it was saved by GUID {guid}, this is {self._guid}")
+        code = read("<B", "FMI state")[0]
+        if code >= len(PHASES):
+            raise FmiError(f"not a state of this FMU: FMI state code {code}")
         time = read("<d", "time")[0]
         values = read.numbers("values")
         if len(values) != len(self._state_variables) or not math.isfinite(time):
@@ -345,7 +360,7 @@ class AcrobikeSlave(Fmi2Slave):
         model_state = read.numbers("model state")
         if read.pos != len(read.data):
             raise FmiError(f"not a state of this FMU: {len(read.data) - read.pos} bytes too many")
-        return time, values, model_state
+        return PHASES[code], time, values, model_state
 
 
 class _Reader:

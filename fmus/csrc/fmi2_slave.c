@@ -13,8 +13,11 @@
  *  - nothing runs at process exit: no static destructors, no interpreter shutdown; the library
  *    stays loaded (-z nodelete) so that no pointer into it can dangle;
  *  - the interpreter is started only if the host has none (Py_InitializeEx(0): no signal
- *    handlers), and never finalised; calls made while the host's interpreter shuts down do no
- *    Python work;
+ *    handlers), once per process even when several threads or FMUs make their first call at
+ *    the same moment, and never finalised; calls made while the host's interpreter shuts down
+ *    do no Python work;
+ *  - the slave script is executed once per process under a per-module lock, so a second thread
+ *    never sees it half-loaded;
  *  - a KeyboardInterrupt raised inside the slave (SIGINT arriving during a call) is handed back
  *    to the host's interpreter (PyErr_SetInterrupt) and the call returns fmi2Error;
  *  - FMU states are byte strings owned by this library (no Python object crosses the API);
@@ -29,10 +32,18 @@
 #include <Python.h>
 
 #include <dlfcn.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <float.h>
+#include <math.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "fmi2Functions.h"
 
@@ -59,6 +70,8 @@ typedef struct {
     char **categories; /* enabled debug categories; NULL: all */
     size_t n_categories;
     Phase phase;
+    int stop_time_defined;
+    double stop_time; /* from fmi2SetupExperiment: doStep past it is an error */
     char *guid;
     char *resources;
     int visible;
@@ -74,8 +87,11 @@ typedef struct {
     char data[];
 } State;
 
-static PyObject *g_class = NULL; /* the slave class, loaded once per library */
 static char g_model_identifier[256] = "";
+static pthread_mutex_t g_identifier_lock = PTHREAD_MUTEX_INITIALIZER;
+
+/* Two instants closer than this are the same one (plant/tolerances.py TIME_TOL) [s] */
+#define TIME_TOL 1e-9
 
 /* ----- logging ------------------------------------------------------------------------ */
 static int category_enabled(const Instance *in, const char *category) {
@@ -127,11 +143,31 @@ static int python_alive(void) {
 #endif
 }
 
+/* Start the interpreter if the process has none, once per process. Every FMU of this project
+ * has its own copy of this library (its own statics), so a static mutex serialises only the
+ * threads of one FMU; the lock that spans them all is an flock on the file that holds
+ * Py_InitializeEx (libpython, or the executable it is linked into), which every copy in the
+ * process resolves to the same file. */
+static pthread_mutex_t g_start_lock = PTHREAD_MUTEX_INITIALIZER;
+
 static int ensure_python(void) {
     if (!Py_IsInitialized()) {
-        Py_InitializeEx(0); /* no signal handlers: SIGINT stays the host's */
+        pthread_mutex_lock(&g_start_lock);
+        int fd = -1;
+        Dl_info info;
+        if (dladdr((void *)&Py_InitializeEx, &info) && info.dli_fname && info.dli_fname[0])
+            fd = open(info.dli_fname, O_RDONLY | O_CLOEXEC);
+        if (fd >= 0)
+            while (flock(fd, LOCK_EX) != 0 && errno == EINTR) {
+            }
+        if (!Py_IsInitialized()) {
+            Py_InitializeEx(0); /* no signal handlers: SIGINT stays the host's */
+            if (Py_IsInitialized())
+                PyEval_SaveThread(); /* release the GIL; every call takes it with PyGILState_Ensure */
+        }
+        if (fd >= 0) close(fd); /* also releases the flock */
+        pthread_mutex_unlock(&g_start_lock);
         if (!Py_IsInitialized()) return -1;
-        PyEval_SaveThread(); /* release the GIL; every call takes it with PyGILState_Ensure */
     }
     return python_alive() ? 0 : -1;
 }
@@ -202,33 +238,56 @@ static void drain_log(Instance *in) {
 }
 
 /* ----- the slave class ------------------------------------------------------------------ */
+/* load(name, path, cls): the class cls of the slave script at path, executed once per process as
+ * the module name. One lock per module name, shared by every library copy in the process (kept
+ * in the module _acrobike_fmu_locks), so a thread that arrives while another executes the script
+ * waits for it instead of taking the half-loaded module. A script loaded before from another
+ * unzipped copy of the FMU is told the new resources folder (_use_resources), so that its lazy
+ * imports still find their files once the first copy is deleted. */
 static const char BOOTSTRAP[] =
     "def load(name, path, cls):\n"
-    "    import importlib.util, sys\n"
-    "    mod = sys.modules.get(name)\n"
-    "    if mod is None:\n"
-    "        spec = importlib.util.spec_from_file_location(name, path)\n"
-    "        mod = importlib.util.module_from_spec(spec)\n"
-    "        sys.modules[name] = mod\n"
-    "        try:\n"
-    "            spec.loader.exec_module(mod)\n"
-    "        except BaseException:\n"
-    "            del sys.modules[name]\n"
-    "            raise\n"
+    "    import importlib.util, os, sys, threading, types\n"
+    "    registry = sys.modules.get('_acrobike_fmu_locks')\n"
+    "    if registry is None:\n"
+    "        registry = sys.modules.setdefault('_acrobike_fmu_locks', types.ModuleType('_acrobike_fmu_locks'))\n"
+    "    lock = registry.__dict__.setdefault(name, threading.RLock())\n"
+    "    with lock:\n"
+    "        mod = sys.modules.get(name)\n"
+    "        if mod is None:\n"
+    "            spec = importlib.util.spec_from_file_location(name, path)\n"
+    "            mod = importlib.util.module_from_spec(spec)\n"
+    "            sys.modules[name] = mod\n"
+    "            try:\n"
+    "                spec.loader.exec_module(mod)\n"
+    "            except BaseException:\n"
+    "                del sys.modules[name]\n"
+    "                raise\n"
+    "        else:\n"
+    "            use = getattr(mod, '_use_resources', None)\n"
+    "            if use is not None:\n"
+    "                use(os.path.dirname(path))\n"
     "    return getattr(mod, cls)\n";
 
 static int find_model_identifier(void) {
-    if (g_model_identifier[0]) return 0;
-    Dl_info info;
-    if (!dladdr((void *)&find_model_identifier, &info) || info.dli_fname == NULL) return -1;
-    const char *base = strrchr(info.dli_fname, '/');
-    base = base ? base + 1 : info.dli_fname;
-    size_t len = strlen(base);
-    if (len > 3 && strcmp(base + len - 3, ".so") == 0) len -= 3;
-    if (len == 0 || len >= sizeof g_model_identifier) return -1;
-    memcpy(g_model_identifier, base, len);
-    g_model_identifier[len] = '\0';
-    return 0;
+    pthread_mutex_lock(&g_identifier_lock);
+    int rc = 0;
+    if (!g_model_identifier[0]) {
+        Dl_info info;
+        rc = -1;
+        if (dladdr((void *)&find_model_identifier, &info) && info.dli_fname != NULL) {
+            const char *base = strrchr(info.dli_fname, '/');
+            base = base ? base + 1 : info.dli_fname;
+            size_t len = strlen(base);
+            if (len > 3 && strcmp(base + len - 3, ".so") == 0) len -= 3;
+            if (len > 0 && len < sizeof g_model_identifier) {
+                memcpy(g_model_identifier, base, len);
+                g_model_identifier[len] = '\0';
+                rc = 0;
+            }
+        }
+    }
+    pthread_mutex_unlock(&g_identifier_lock);
+    return rc;
 }
 
 static char *read_first_line(const char *path) {
@@ -243,9 +302,9 @@ static char *read_first_line(const char *path) {
     return n ? strdup(buf) : NULL;
 }
 
-/* The slave class (GIL held); NULL with a Python exception or a logged message. */
+/* The slave class (GIL held, a new reference); NULL with a Python exception or a logged message.
+ * The bootstrap runs on every instantiation: the script itself is executed once per process. */
 static PyObject *slave_class(Instance *in) {
-    if (g_class) return g_class;
     char path[4096];
     snprintf(path, sizeof path, "%s/slavemodule.txt", in->resources);
     char *module = read_first_line(path);
@@ -264,7 +323,6 @@ static PyObject *slave_class(Instance *in) {
     }
     Py_XDECREF(globals);
     free(module);
-    g_class = result;
     return result;
 }
 
@@ -276,6 +334,7 @@ static int create_slave(Instance *in) {
     PyObject *kwargs = Py_BuildValue("{s:s,s:s,s:O,s:s}", "instance_name", in->name, "resources", in->resources,
                                      "visible", in->visible ? Py_True : Py_False, "guid", in->guid);
     PyObject *slave = args && kwargs ? PyObject_Call(cls, args, kwargs) : NULL;
+    Py_DECREF(cls);
     Py_XDECREF(args);
     Py_XDECREF(kwargs);
     if (slave == NULL) return -1;
@@ -424,8 +483,20 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
               fmuResourceLocation ? fmuResourceLocation : "NULL");
         goto fail;
     }
+    if (fmuGUID == NULL || fmuGUID[0] == '\0') {
+        logf_(in, fmi2Error, "fmi2Instantiate: fmuGUID is %s; pass the guid of modelDescription.xml",
+              fmuGUID ? "empty" : "NULL");
+        goto fail;
+    }
     in->resources = resources_path(fmuResourceLocation);
     if (!in->resources) goto fail;
+    struct stat st;
+    errno = 0;
+    if (stat(in->resources, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        logf_(in, fmi2Error, "fmi2Instantiate: fmuResourceLocation %s is not a folder (%s)", fmuResourceLocation,
+              errno ? strerror(errno) : "not a directory");
+        goto fail;
+    }
     if (find_model_identifier() != 0) {
         logf_(in, fmi2Error, "fmi2Instantiate: cannot tell this library's model identifier");
         goto fail;
@@ -480,6 +551,10 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
     PyGILState_STATE gil;
     if (!in) return fmi2Error;
     if (!allowed(in, "fmi2SetupExperiment", IN(PHASE_INSTANTIATED))) return fmi2Error;
+    if (stopTimeDefined && !(stopTime >= startTime)) {
+        logf_(in, fmi2Error, "fmi2SetupExperiment: stopTime %.17g is before startTime %.17g", stopTime, startTime);
+        return fmi2Error;
+    }
     if (!enter(in, "fmi2SetupExperiment", &gil)) return fmi2Error;
     PyObject *args = Py_BuildValue("(dNN)", startTime,
                                    stopTimeDefined ? PyFloat_FromDouble(stopTime) : Py_NewRef(Py_None),
@@ -488,6 +563,10 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
                         : python_error(in, "fmi2SetupExperiment");
     Py_XDECREF(args);
     PyGILState_Release(gil);
+    if (s == fmi2OK) {
+        in->stop_time_defined = stopTimeDefined ? 1 : 0;
+        in->stop_time = stopTime;
+    }
     return s;
 }
 
@@ -538,6 +617,7 @@ fmi2Status fmi2Reset(fmi2Component c) {
         release_slave(&old); /* also the old strings, which in-> shares */
         in->strings = NULL;
         in->phase = PHASE_INSTANTIATED;
+        in->stop_time_defined = 0;
     }
     PyGILState_Release(gil);
     return s;
@@ -560,7 +640,8 @@ static PyObject *vr_tuple(const fmi2ValueReference vr[], size_t nvr) {
 
 #define ANY_PHASE (IN(PHASE_INSTANTIATED) | IN(PHASE_INITIALIZATION) | IN(PHASE_STEP) | IN(PHASE_TERMINATED))
 #define SET_PHASES (IN(PHASE_INSTANTIATED) | IN(PHASE_INITIALIZATION) | IN(PHASE_STEP))
-#define STATE_PHASES (IN(PHASE_STEP) | IN(PHASE_TERMINATED)) /* a state exists once initialised */
+/* fmi2GetFMUstate, fmi2SetFMUstate: every state after instantiation (FMI 2.0 state table) */
+#define STATE_PHASES ANY_PHASE
 
 typedef enum { T_REAL, T_INTEGER, T_BOOLEAN, T_STRING } Kind;
 
@@ -758,7 +839,25 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     return s;
 }
 
-/* slave._set_fmu_state(slave._fmu_state_from_bytes(data)); the slave checks the bytes. */
+/* The FMI state the slave is in after a restored FMU state (slave._phase; GIL held). */
+static fmi2Status read_phase(Instance *in, const char *function) {
+    static const char *names[] = {"instantiated", "initialization", "step", "terminated"};
+    PyObject *phase = PyObject_GetAttrString(in->slave, "_phase");
+    const char *text = phase && PyUnicode_Check(phase) ? PyUnicode_AsUTF8(phase) : NULL;
+    fmi2Status s = fmi2Error;
+    for (int p = PHASE_INSTANTIATED; text && p <= PHASE_TERMINATED; p++)
+        if (strcmp(text, names[p]) == 0) {
+            in->phase = (Phase)p;
+            s = fmi2OK;
+        }
+    Py_XDECREF(phase);
+    if (PyErr_Occurred()) return python_error(in, function);
+    if (s != fmi2OK) logf_(in, fmi2Error, "%s: the slave is in no known phase", function);
+    return s;
+}
+
+/* slave._set_fmu_state(slave._fmu_state_from_bytes(data)); the slave checks the bytes. The
+ * instance is then in the FMI state the FMU state was taken in (as in the Reference-FMUs). */
 static fmi2Status restore(Instance *in, const char *function, const char *data, size_t size, int apply) {
     PyGILState_STATE gil;
     if (!enter(in, function, &gil)) return fmi2Error;
@@ -770,6 +869,7 @@ static fmi2Status restore(Instance *in, const char *function, const char *data, 
         PyObject *args2 = PyTuple_Pack(1, state);
         s = args2 ? call_status(in, function, "_set_fmu_state", args2) : python_error(in, function);
         Py_XDECREF(args2);
+        if (s == fmi2OK) s = read_phase(in, function);
     } else if (state) {
         s = fmi2OK;
     }
@@ -872,6 +972,15 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
     PyGILState_STATE gil;
     if (!in) return fmi2Error;
     if (!allowed(in, "fmi2DoStep", IN(PHASE_STEP))) return fmi2Error;
+    if (in->stop_time_defined) {
+        double end = currentCommunicationPoint + communicationStepSize;
+        double tol = fmax(TIME_TOL, 64 * DBL_EPSILON * fabs(in->stop_time));
+        if (!(end <= in->stop_time + tol)) {
+            logf_(in, fmi2Error, "fmi2DoStep: the step from t = %.17g s by %.17g s ends past the stop time %.17g s "
+                  "of fmi2SetupExperiment", currentCommunicationPoint, communicationStepSize, in->stop_time);
+            return fmi2Error;
+        }
+    }
     if (!enter(in, "fmi2DoStep", &gil)) return fmi2Error;
     PyObject *args[2] = {PyFloat_FromDouble(currentCommunicationPoint), PyFloat_FromDouble(communicationStepSize)};
     PyObject *r = args[0] && args[1] ? call_bound(in, "fmi2DoStep", in->methods[M_DO_STEP], args, 2) : NULL;
@@ -894,25 +1003,66 @@ fmi2Status fmi2CancelStep(fmi2Component c) {
     return fmi2Error;
 }
 
-static fmi2Status no_status(fmi2Component c, const char *function) {
-    Instance *in = instance(c);
-    if (!in) return fmi2Error;
-    logf_(in, fmi2Discard, "%s: no status to report (doStep never runs asynchronously)", function);
+/* The status inquiries, as the Reference-FMUs answer them: fmi2LastSuccessfulTime (the time the
+ * FMU has reached) and fmi2Terminated (true once fmi2Terminate was called) have values; every
+ * other kind concerns an asynchronous doStep (fmi2Pending), which never happens here, and gives
+ * fmi2Discard with the reason logged. */
+static const char *STATUS_KIND_NAMES[] = {"fmi2DoStepStatus", "fmi2PendingStatus", "fmi2LastSuccessfulTime",
+                                          "fmi2Terminated"};
+
+static fmi2Status no_status(Instance *in, const char *function, fmi2StatusKind s) {
+    if (s >= fmi2DoStepStatus && s <= fmi2Terminated)
+        logf_(in, fmi2Discard, "%s(%s): no such status here (fmi2DoStep never returns fmi2Pending)", function,
+              STATUS_KIND_NAMES[s]);
+    else
+        logf_(in, fmi2Discard, "%s: unknown status kind %d", function, (int)s);
     return fmi2Discard;
 }
 
+static Instance *status_instance(fmi2Component c, const char *function, const void *value) {
+    Instance *in = instance(c);
+    if (in && value == NULL) {
+        logf_(in, fmi2Error, "%s: NULL value pointer", function);
+        return NULL;
+    }
+    return in;
+}
+
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
-    return no_status(c, "fmi2GetStatus");
+    Instance *in = status_instance(c, "fmi2GetStatus", value);
+    return in ? no_status(in, "fmi2GetStatus", s) : fmi2Error;
 }
+
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
-    return no_status(c, "fmi2GetRealStatus");
+    Instance *in = status_instance(c, "fmi2GetRealStatus", value);
+    PyGILState_STATE gil;
+    if (!in) return fmi2Error;
+    if (s != fmi2LastSuccessfulTime) return no_status(in, "fmi2GetRealStatus", s);
+    if (!enter(in, "fmi2GetRealStatus", &gil)) return fmi2Error;
+    PyObject *t = PyObject_GetAttrString(in->slave, "_time");
+    double time = t ? PyFloat_AsDouble(t) : -1.0;
+    Py_XDECREF(t);
+    fmi2Status st = fmi2OK;
+    if (PyErr_Occurred()) st = python_error(in, "fmi2GetRealStatus");
+    else *value = time;
+    PyGILState_Release(gil);
+    return st;
 }
+
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
-    return no_status(c, "fmi2GetIntegerStatus");
+    Instance *in = status_instance(c, "fmi2GetIntegerStatus", value);
+    return in ? no_status(in, "fmi2GetIntegerStatus", s) : fmi2Error;
 }
+
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
-    return no_status(c, "fmi2GetBooleanStatus");
+    Instance *in = status_instance(c, "fmi2GetBooleanStatus", value);
+    if (!in) return fmi2Error;
+    if (s != fmi2Terminated) return no_status(in, "fmi2GetBooleanStatus", s);
+    *value = in->phase == PHASE_TERMINATED ? fmi2True : fmi2False;
+    return fmi2OK;
 }
+
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
-    return no_status(c, "fmi2GetStringStatus");
+    Instance *in = status_instance(c, "fmi2GetStringStatus", value);
+    return in ? no_status(in, "fmi2GetStringStatus", s) : fmi2Error;
 }
