@@ -3,7 +3,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: run test test-slow lint clean fmus
+.PHONY: run test test-slow lint clean fmus fmusim
 
 FMU_DIR := build/fmus
 FMU_STAMP := $(FMU_DIR)/.built
@@ -33,14 +33,36 @@ $(BATCH_STAMP): $(STAMP) $(BATCH_SOURCES)
 run: $(STAMP) $(FMU_STAMP)
 	$(VENV)/bin/acrobike run default --plot --out results
 
-test: $(STAMP) $(FMU_STAMP) $(BATCH_STAMP)
+# fmusim, the Reference-FMUs' C host (tests/hosts/fmusim, v0.0.39), for tests/test_fmusim.py. Its build
+# needs the libxml2, minizip and zlib headers: installed here with apt-get when missing and run as root.
+FMUSIM := build/fmusim/fmusim
+FMUSIM_SRC := tests/hosts/fmusim
+FMUSIM_DEBS := libxml2-dev libminizip-dev zlib1g-dev
+FMUSIM_HEADERS := /usr/include/libxml2/libxml/parser.h /usr/include/minizip/unzip.h /usr/include/zlib.h
+$(FMUSIM): $(shell find $(FMUSIM_SRC) -type f 2>/dev/null)
+	@missing=""; for h in $(FMUSIM_HEADERS); do test -f $$h || missing=1; done; \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    echo "installing $(FMUSIM_DEBS) for fmusim"; \
+	    DEBIAN_FRONTEND=noninteractive apt-get install -y -q $(FMUSIM_DEBS) >/dev/null || \
+	      { apt-get update -q >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -q $(FMUSIM_DEBS) >/dev/null; }; \
+	  else \
+	    echo "fmusim needs the headers of $(FMUSIM_DEBS): apt-get install -y $(FMUSIM_DEBS) (as root)" >&2; exit 1; \
+	  fi; \
+	fi
+	mkdir -p build/fmusim
+	sh $(FMUSIM_SRC)/build.sh build/fmusim 2>build/fmusim/build.log || { cat build/fmusim/build.log >&2; exit 1; }
+
+fmusim: $(FMUSIM)
+
+test: $(STAMP) $(FMU_STAMP) $(BATCH_STAMP) $(FMUSIM)
 	$(PY) -m pytest -q
 
 # ruff: pyflakes, pycodestyle, bugbear and numpydoc docstring rules (pyproject.toml)
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 
-test-slow: $(STAMP) $(BATCH_STAMP)
+test-slow: $(STAMP) $(BATCH_STAMP) $(FMUSIM)
 	$(PY) -m pytest -q -m slow
 
 clean:

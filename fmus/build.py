@@ -170,14 +170,22 @@ def _build_one(spec, out_dir: Path, work: Path, digest: str, library: bytes) -> 
     stage = work / spec.name
     script, pkgdir = _stage(spec, stage, digest)
     alias = f"_acrobike_{spec.name}_{digest[:12]}"
+
+    def ours(key):
+        return key == script.stem or key == alias or key.startswith(alias + ".")
+
+    # an FMU of these sources loaded in this process has the same module names (with its own
+    # pythonfmu): set them aside, so that the builder imports the staged script with the installed one
+    loaded = {k: sys.modules.pop(k) for k in [k for k in sys.modules if ours(k)]}
     try:
         fmu = Path(FmuBuilder.build_FMU(script, dest=work / "out", project_files=[pkgdir],
                                         canGetAndSetFMUstate=True, canSerializeFMUstate=True))
     finally:  # the builder leaves the staging dir on sys.path and the modules imported
         while str(script.parent) in sys.path:
             sys.path.remove(str(script.parent))
-        for key in [k for k in sys.modules if k == script.stem or k == alias or k.startswith(alias + ".")]:
+        for key in [k for k in sys.modules if ours(k)]:
             del sys.modules[key]
+        sys.modules.update(loaded)
     info = {"fmu": spec.name, "source_sha256": digest, "built_with": _versions(), "private_package": alias,
             "slave_module": script.stem}
     # the project's export library replaces pythonfmu's binaries (docs/fmus.md, "The export library")

@@ -17,8 +17,12 @@ FMI 2.0 co-simulation FMUs: pythonfmu 0.7 builds them (its `Fmi2Slave`, variable
 description), and this project's export library (see below) is their binary. The binary runs the
 slave in the host's Python interpreter, or starts one if the host has none; that Python must be
 the 3.11 the library was compiled against, with numpy and scipy (hence `needsExecutionTool="true"`).
-pythonfmu itself need not be installed: each FMU carries its runtime modules. Linux x86-64 only
-(`binaries/linux64`).
+pythonfmu itself need not be installed: each FMU carries its runtime modules, which it imports under
+its own private name (`<private package>.pythonfmu`), never as the top-level `pythonfmu`, so FMUs
+of different builds and the host's own pythonfmu never meet. Linux x86-64 only (`binaries/linux64`).
+The FMU bytes, and so their GUIDs, depend only on the sources and the versions in
+`resources/acrobike_build.json`, not on where the checkout lives (the library is compiled with
+`-ffile-prefix-map`).
 
 **Connecting them.** The thesis's closed loop is
 
@@ -46,20 +50,59 @@ plant's `J_rotor` to the drive's `J_rotor` and its `gear_ratio` to the drive's `
 | FMU | step h |
 |---|---|
 | BicycleAcrobot | any h > 0: ceil(h/max_substep) RK4 sub-steps, at most 100000 per doStep |
-| DCMotorDrive | an integer multiple (at most 100000) or an integer fraction of `T_s`; any other h is refused with fmi2Discard |
+| DCMotorDrive | an integer multiple (at most 100000) or an integer fraction of `T_s`, or their sum m·`T_s` + `T_s`/k (1.5e-4 s = `T_s` + `T_s`/2, taken as those two steps), each within a relative 1e-9; a step shorter than 1 ns (`TIME_TOL`) is held; any other h is refused with fmi2Discard |
 | Supervisor | any h > 0: it samples at every instant n·sample_period in [t, t+h), at most 100000, with the inputs held over the step, and holds the last sample's torque |
 | Sensors | any h > 0: it measures at every instant n·sample_period in [t, t+h), at most 100000, and holds the last measurement |
 
 So `fmpy.simulate_fmu` with its defaults (an output interval of 64·stepSize here) runs each FMU to
 its DefaultExperiment stop time.
 
+*A rounding residue is held, not integrated.* A host that adds up its steps (OMSimulator: 60,000
+steps of 0.1 ms reach 5.999999999999355 s) steps the remaining 6.45e-13 s to reach 6 s. Every FMU
+takes a step shorter than `TIME_TOL` = 1 ns: the plant integrates it (one RK4 sub-step), the
+Supervisor and Sensors sample if an instant n·sample_period falls in it, and the drive holds it: its
+time becomes the host's, its state and outputs do not change, and its next sample comes T_s after
+the previous one (an error of at most 1 ns in the drive's sample instants, which carry no absolute
+time). A longer step off the drive's grid (2.3e-9 s, 1.37e-4 s) is still refused.
+
+*The stop time.* With stopTimeDefined, fmi2DoStep to a time past fmi2SetupExperiment's stopTime
+(by more than 1 ns, or 64 ulp of the stop time) returns fmi2Error and logs `fmi2DoStep: the step from
+t = 0.01 s by 0.001 s ends past the stop time 0.01 s of fmi2SetupExperiment`; a stop time before the
+start time is refused there.
+
 **Calling sequence.** The FMI 2.0 co-simulation state machine is enforced: instantiated →
 (setupExperiment, enterInitializationMode) → initialization mode → (exitInitializationMode) →
 step mode → (terminate) → terminated; fmi2Reset returns to instantiated from any state. A call
 outside its states returns fmi2Error and logs "fmi2DoStep is not allowed in terminated (FMI 2.0
 state machine)". Parameters (all `fixed`) may be set while instantiated or in initialization
-mode, inputs until terminate; get calls work in every state. fmi2GetFMUstate/fmi2SetFMUstate
-work once initialised (step mode, terminated).
+mode, inputs until terminate; get calls work in every state. fmi2GetFMUstate, fmi2SetFMUstate,
+fmi2FreeFMUstate and the (de)serialisation work in every state after instantiation, as the FMI 2.0
+state table allows; setting a state puts the instance in the FMI state it was taken in (as the
+Reference-FMUs do): a state taken before exitInitializationMode holds the parameter values and no
+model, one taken while stepping holds the model, so that fmusim's `--initial-fmu-state-file` can
+instantiate, set it and step on without initialising.
+
+**Status inquiries**, answered as the Reference-FMUs answer them:
+
+| call | answer |
+|---|---|
+| fmi2GetRealStatus(fmi2LastSuccessfulTime) | fmi2OK, the time the FMU has reached (after a discarded doStep: the start of that step) |
+| fmi2GetBooleanStatus(fmi2Terminated) | fmi2OK, false until fmi2Terminate (a refused step never ends the simulation) |
+| fmi2GetStatus(fmi2DoStepStatus), fmi2PendingStatus, any other kind | fmi2Discard, value untouched, logged `fmi2GetStatus(fmi2DoStepStatus): no such status here (fmi2DoStep never returns fmi2Pending)` |
+
+A host that asks after a discarded step (fmusim does) gets the FMU's time and goes on; fmusim then
+retries the same step, so a step size the FMU refuses for good makes it loop: choose one the table
+above allows.
+
+**Concurrent first use.** Threads may instantiate at the same moment, also as the first FMI call in
+a process and across different FMUs: the library starts the interpreter once (a mutex per library
+and an flock on libpython's file across the FMUs' libraries), and the slave script runs once per
+process under a per-module lock that every FMU library shares (the module `_acrobike_fmu_locks`);
+a thread that arrives while another executes the script waits for it. Before, a C host crashed in 6
+of 6 such runs and fmpy hosts got an instance in one thread of four. An instance from another
+unzipped copy of an FMU whose script is already loaded puts that copy's folders first on the private
+packages' search paths, so an import made later still works after the first copy is deleted (as
+fmpy's `simulate_fmu` deletes its copy).
 
 **What a refusal returns and logs.** The message names the variable, its value reference and the
 value.
@@ -75,7 +118,10 @@ value.
 | non-finite input, step size ≤ 0, a step not starting at the FMU's time, a drive step that does not fit `T_s`, too many sub-steps | fmi2Discard, state unchanged | `doStep refused at t = 0.0 s: input tau must be finite, got nan` |
 | a step that would make an output non-finite | fmi2Discard, state unchanged | `doStep discarded at t = 0.001 s, h = 0.0001 s: output tau would be -inf; ...` |
 | state bytes of another FMU, truncated, altered or not a state | fmi2Error, state unchanged | `fmi2DeSerializeFMUstate: not a state of this FMU: it belongs to 'Supervisor', this is 'BicycleAcrobot'` |
-| GUID not this FMU's | fmi2Instantiate returns NULL | `fmi2Instantiate: GUID ... does not match this FMU's ...` |
+| GUID not this FMU's (checked at every instantiation against `resources/guid.txt`) | fmi2Instantiate returns NULL | `fmi2Instantiate: GUID ... does not match this FMU's ...` |
+| GUID NULL or empty | fmi2Instantiate returns NULL | `fmi2Instantiate: fmuGUID is empty; pass the guid of modelDescription.xml` |
+| fmuResourceLocation not a folder, or without `guid.txt` | fmi2Instantiate returns NULL | `fmi2Instantiate: fmuResourceLocation file:///x/resources is not a folder (No such file or directory)` |
+| a step past stopTime | fmi2Error | see "The stop time" above |
 | SIGINT (Ctrl-C) arriving during a call | fmi2Error; the interrupt is handed back to the host's Python, which raises KeyboardInterrupt once the call returns | `fmi2DoStep: interrupted (SIGINT) inside the FMU; the call had no effect` |
 | an exception in the model code (a defect) | doStep: fmi2Discard with the traceback; other calls: fmi2Error | `fmi2GetReal: ZeroDivisionError: ...` |
 | a call after the host's Python began to shut down | fmi2Error (fmi2Terminate and fmi2FreeInstance: OK, nothing done) | `fmi2DoStep: the host's Python interpreter is shutting down` |
@@ -93,9 +139,10 @@ gets the text. Note for fmpy users: `fmpy.logging.addLoggerProxy`, which fmpy's 
 message goes to the callbacks registered last (and to freed memory once they are gone). Pass
 each instance callbacks without the proxy, as `fmus.host.make_callbacks` does.
 
-**FMU state** is a byte string in a fixed, versioned layout: `ACROBIKE`, format version (u16),
-model identifier and GUID (u16 length + UTF-8 each), time, the parameter and input values in
-valueReference order and the model's state (u32 count + float64 each), then a CRC-32. Restoring
+**FMU state** is a byte string in a fixed, versioned layout: `ACROBIKE`, format version (u16, now 2),
+model identifier and GUID (u16 length + UTF-8 each), the FMI state it was taken in (u8: instantiated,
+initialization, step, terminated), time, the parameter and input values in valueReference order and
+the model's state (u32 count + float64 each; none before initialisation ends), then a CRC-32. Restoring
 checks all of it before anything changes; nothing is ever unpickled. Round trips are
 bit-identical, and a state restores into any instance of the same FMU file.
 
@@ -150,6 +197,17 @@ e.g. `env $(acrobike host-env) ./my_host`. That Python must have been built with
 functions (the tests compile and run it). The interpreter is started without signal handlers
 (SIGINT stays the host's) and is never finalised.
 
+**fmusim** (the Modelica Reference-FMUs' C host, v0.0.39, in `tests/hosts/fmusim`; `make fmusim`
+builds `build/fmusim/fmusim` and installs the libxml2, minizip and zlib headers it needs) runs each
+FMU with `env $(acrobike host-env) build/fmusim/fmusim --interface-type cs X.fmu`: with its defaults,
+`--output-interval 1.5e-4` for the drive, `--start-value`, `--log-fmi-calls`, `--stop-time` with
+`--set-stop-time`, and `--initial-fmu-state-file` / `--final-fmu-state-file` with `--start-time` at the
+state's time, it exits 0 with the numbers of the "Run alone" tables and of fmpy
+(`tests/test_fmusim.py`). fmusim passes the state itself to fmi2FreeFMUstate instead of its address
+(its `FMIUtil.c`); the library recognises that, frees the state and logs the warning `fmi2FreeFMUstate:
+got an FMU state instead of the address of one; freed it` (status fmi2OK, since fmusim stops at any
+other).
+
 ## The export library
 
 `fmus/csrc/fmi2_slave.c` implements the FMI 2.0 co-simulation API for any pythonfmu `Fmi2Slave`
@@ -173,7 +231,7 @@ library and cannot be fixed from the slave's Python code:
   fmi2Error needs the library.
 - **Memory.** pythonfmu re-executes the slave script at every instantiation and keeps every
   resulting class alive, and adds the resources folder to `sys.path` each time: +16 to +27 kB per
-  instantiate/free cycle. Here: the script runs once per library, `sys.path` is not touched.
+  instantiate/free cycle. Here: the script runs once per process, `sys.path` is not touched.
 - **Formatting.** pythonfmu passes the message as the logger's format string, so a `%` in it is
   read as a conversion.
 

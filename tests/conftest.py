@@ -107,6 +107,22 @@ def chost(tmp_path_factory) -> Path:
     return compile_c_host(tmp_path_factory, Path(fmus.__file__).parent / "examples" / "chost.c")
 
 
+@pytest.fixture(scope="session")
+def fmusim(tmp_path_factory) -> Path:
+    """fmusim, the Reference-FMUs' C host (tests/hosts/fmusim): build/fmusim/fmusim as `make test` builds
+    it, else compiled here (it needs the libxml2, minizip and zlib headers: `make fmusim` installs them)."""
+    source = ROOT / "tests" / "hosts" / "fmusim"
+    built = ROOT / "build" / "fmusim" / "fmusim"
+    newest = max(p.stat().st_mtime for p in source.rglob("*") if p.is_file())
+    if built.is_file() and built.stat().st_mtime >= newest:
+        return built
+    out = tmp_path_factory.mktemp("fmusim")
+    r = subprocess.run(["sh", str(source / "build.sh"), str(out)], capture_output=True, text=True)
+    if r.returncode != 0:
+        pytest.fail(f"building fmusim failed (run `make fmusim`, which installs its headers):\n{r.stderr[-3000:]}")
+    return out / "fmusim"
+
+
 def host_environment() -> dict[str, str]:
     """This process's environment with the lines of ``acrobike host-env`` instead of its own
     LD_PRELOAD, PYTHONPATH and PYTHONHOME: what a C host needs to run the FMUs."""

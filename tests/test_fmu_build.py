@@ -92,16 +92,55 @@ def test_build_is_reproducible_and_staleness(fmu_dir, tmp_path, monkeypatch):
     assert is_stale(tmp_path / "again")
     assert is_stale(tmp_path / "missing")
     # the same sources elsewhere give the same hash; one changed character makes the FMUs stale
-    import shutil
-
-    copy = tmp_path / "checkout"
-    for d in ("plant", "motor", "controller", "fmus"):
-        shutil.copytree(Path(fmus.build.ROOT) / d, copy / d, ignore=shutil.ignore_patterns("__pycache__"))
+    copy = _checkout_copy(tmp_path / "checkout")
     monkeypatch.setattr(fmus.build, "ROOT", copy)
     assert not is_stale(fmu_dir)
     source = copy / "plant" / "dynamics.py"
     source.write_text(source.read_text().replace("2.0 * self._h * c", "2.0 * self._h * c ", 1))
     assert is_stale(fmu_dir)
+
+
+def test_the_export_library_does_not_depend_on_where_its_source_lives(tmp_path):
+    """The same fmi2_slave.c compiled in two folders of different depth: the same bytes, and no
+    folder's name in them (before: the source's absolute path, hence FMU bytes and GUIDs that
+    changed with the checkout's location)."""
+    from fmus.library import SOURCE, compile_library
+
+    built = []
+    for where in ("a", "somewhere/much/deeper/than/a"):
+        source = tmp_path / where / "csrc" / SOURCE.name
+        source.parent.mkdir(parents=True)
+        source.write_bytes(SOURCE.read_bytes())
+        built.append(compile_library(tmp_path / f"{len(built)}.so", source=source).read_bytes())
+    assert built[0] == built[1]
+    assert str(tmp_path).encode() not in built[0] and b"/csrc/" not in built[0]
+
+
+def _checkout_copy(where: Path) -> Path:
+    """The sources the FMUs are built from, copied to ``where``."""
+    import shutil
+
+    for d in ("plant", "motor", "controller", "fmus"):
+        shutil.copytree(Path(fmus.build.ROOT) / d, where / d, ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy(Path(fmus.build.ROOT) / "pyproject.toml", where / "pyproject.toml")
+    return where
+
+
+@pytest.mark.slow
+def test_fmus_built_in_two_checkouts_elsewhere_are_the_same_bytes(fmu_dir, tmp_path):
+    """`python -m fmus.build` run in two copies of the sources at other paths: the four FMUs are
+    byte-identical to each other and to this checkout's, GUIDs included."""
+    outs = []
+    for where in ("one", "two/at/another/depth"):
+        copy = _checkout_copy(tmp_path / where)
+        r = subprocess.run([sys.executable, "-m", "fmus.build", "--out", str(copy / "out")], cwd=copy,
+                           capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0, r.stderr[-2000:]
+        outs.append(copy / "out")
+    for name in FMU_NAMES:
+        data = [(d / f"{name}.fmu").read_bytes() for d in (*outs, fmu_dir)]
+        assert data[0] == data[1] == data[2], name
+        assert _md(outs[0] / f"{name}.fmu").get("guid") == _md(fmu_dir / f"{name}.fmu").get("guid")
 
 
 def test_build_refuses_a_file_as_output(tmp_path):

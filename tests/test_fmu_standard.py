@@ -167,6 +167,23 @@ def test_the_drive_holds_through_a_rounding_residue_step(load):
     assert abs(a.get("i_a")) > 0.1
 
 
+@pytest.mark.parametrize("name", ["BicycleAcrobot", "Supervisor", "Sensors"])
+def test_the_other_fmus_take_a_rounding_residue_step(load, name):
+    """The plant integrates the 6.45e-13 s, the Supervisor and the Sensors sample if an instant falls in
+    it (none here): each returns fmi2OK and reaches 6 s; no output moves by more than 1e-10 (the plant's
+    rates: its acceleration, below 10 rad/s^2 here, times 6.45e-13 s)."""
+    t = 5.999999999999355
+    f = load(name)
+    f.fmu.setupExperiment(startTime=t)
+    f.fmu.enterInitializationMode()
+    f.fmu.exitInitializationMode()
+    outputs = [v.name for v in f.md.modelVariables if v.causality == "output" and v.type == "Real"]
+    before = f.get(*outputs)
+    assert f.step(t, 6.0 - t) == OK, f.log
+    assert _status(f, "fmi2GetRealStatus", LAST_SUCCESSFUL_TIME, c_double) == (OK, 6.0)
+    assert f.get(*outputs) == pytest.approx(before, abs=1e-10)
+
+
 def test_a_short_step_that_is_not_a_residue_is_still_refused(load):
     """2.3e-9 s is neither a residue (> TIME_TOL) nor T_s/m: refused, with the reason."""
     f = _setup(load("DCMotorDrive"))

@@ -102,15 +102,16 @@ def test_integer_parameters_from_the_command_line(fmu_dir, tmp_path):
 
 
 def test_the_fmus_reason_reaches_the_user(fmu_dir, tmp_path):
-    """A current-loop period that does not divide the drive's step: the drive refuses the first
-    doStep, and the CLI's one line says why, in the FMU's words."""
-    r = acrobike("--fmu-dir", str(fmu_dir), "run", "default", "--set", "motor.T_s=3e-5", "--stop-time", "0.01",
+    """A current-loop period that does not fit the drive's step (1e-4 s = 2.857 T_s, not m*T_s + T_s/k):
+    the drive refuses the first doStep, and the CLI's one line says why, in the FMU's words."""
+    r = acrobike("--fmu-dir", str(fmu_dir), "run", "default", "--set", "motor.T_s=3.5e-5", "--stop-time", "0.01",
                  "--out", str(tmp_path))
     lines = r.stderr.strip().splitlines()
     assert r.returncode == 1 and len(lines) == 1, r.stderr
     assert lines[0].startswith("acrobike: the co-simulation stopped: motor: fmi2DoStep(t=0.0, h=0.0001) returned "
                                "DISCARD: ")
-    assert "is neither an integer multiple nor an integer fraction of T_s = 3e-05 s" in lines[0]
+    assert "is neither an integer multiple nor an integer fraction of T_s = 3.5e-05 s, nor a sum m*T_s + T_s/k" \
+        in lines[0]
     assert not (tmp_path / "default.csv").exists()
 
 

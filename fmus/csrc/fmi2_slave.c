@@ -81,7 +81,9 @@ typedef struct {
     PyObject *strings;   /* bytes objects behind the last fmi2GetString */
 } Instance;
 
-typedef struct {
+/* self: the state's own address, which tells the state from a pointer to one (see fmi2FreeFMUstate) */
+typedef struct State {
+    struct State *self;
     unsigned magic;
     size_t size;
     char data[];
@@ -788,16 +790,23 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
 /* ----- FMU state: bytes from slave._fmu_state_to_bytes(slave._get_fmu_state()) ----------- */
 static State *state_of(Instance *in, const char *function, fmi2FMUstate s) {
     State *st = (State *)s;
-    if (st == NULL || st->magic != STATE_MAGIC) {
+    if (st == NULL || st->self != st || st->magic != STATE_MAGIC) {
         logf_(in, fmi2Error, "%s: not an FMU state of this library", function);
         return NULL;
     }
     return st;
 }
 
+static void discard_state(State *st) {
+    st->magic = 0;
+    st->self = NULL;
+    free(st);
+}
+
 static State *new_state(const char *data, size_t size) {
     State *st = malloc(sizeof(State) + size);
     if (!st) return NULL;
+    st->self = st;
     st->magic = STATE_MAGIC;
     st->size = size;
     memcpy(st->data, data, size);
@@ -824,10 +833,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     } else if (bytes) {
         State *st = new_state(PyBytes_AS_STRING(bytes), (size_t)PyBytes_GET_SIZE(bytes));
         if (st) {
-            if (*FMUstate) {
-                ((State *)*FMUstate)->magic = 0;
-                free(*FMUstate);
-            }
+            if (*FMUstate) discard_state((State *)*FMUstate);
             *FMUstate = st;
             s = fmi2OK;
         }
@@ -893,11 +899,18 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     Instance *in = instance(c);
     if (!in) return fmi2Error;
-    if (FMUstate == NULL || *FMUstate == NULL) return fmi2OK;
+    if (FMUstate == NULL) return fmi2OK;
+    if (*(void *const *)FMUstate == (void *)FMUstate && ((State *)FMUstate)->magic == STATE_MAGIC) {
+        /* the state itself instead of its address (fmusim 0.0.39 does this): free it, and say so
+         * in a warning to the logger; fmi2OK, since the call did what the host meant */
+        discard_state((State *)FMUstate);
+        logf_(in, fmi2Warning, "fmi2FreeFMUstate: got an FMU state instead of the address of one; freed it");
+        return fmi2OK;
+    }
+    if (*FMUstate == NULL) return fmi2OK;
     State *st = state_of(in, "fmi2FreeFMUstate", *FMUstate);
     if (!st) return fmi2Error;
-    st->magic = 0;
-    free(st);
+    discard_state(st);
     *FMUstate = NULL;
     return fmi2OK;
 }
