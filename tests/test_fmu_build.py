@@ -100,20 +100,20 @@ def test_build_is_reproducible_and_staleness(fmu_dir, tmp_path, monkeypatch):
     assert is_stale(fmu_dir)
 
 
-def test_the_export_library_does_not_depend_on_where_its_source_lives(tmp_path):
-    """The same fmi2_slave.c compiled in two folders of different depth: the same bytes, and no
-    folder's name in them (before: the source's absolute path, hence FMU bytes and GUIDs that
-    changed with the checkout's location)."""
+def test_the_export_library_does_not_depend_on_where_its_source_lives(fmu_paths, tmp_path):
+    """fmi2_slave.c copied to a deeper folder and compiled there: the bytes of the library in this
+    checkout's FMUs, and no folder's name in them (before: the source's absolute path, so that FMU
+    bytes and GUIDs changed with the checkout's location)."""
     from fmus.library import SOURCE, compile_library
 
-    built = []
-    for where in ("a", "somewhere/much/deeper/than/a"):
-        source = tmp_path / where / "csrc" / SOURCE.name
-        source.parent.mkdir(parents=True)
-        source.write_bytes(SOURCE.read_bytes())
-        built.append(compile_library(tmp_path / f"{len(built)}.so", source=source).read_bytes())
-    assert built[0] == built[1]
-    assert str(tmp_path).encode() not in built[0] and b"/csrc/" not in built[0]
+    source = tmp_path / "somewhere" / "much" / "deeper" / "csrc" / SOURCE.name
+    source.parent.mkdir(parents=True)
+    source.write_bytes(SOURCE.read_bytes())
+    built = compile_library(tmp_path / "lib.so", source=source).read_bytes()
+    with zipfile.ZipFile(fmu_paths["Sensors"]) as z:
+        assert built == z.read("binaries/linux64/Sensors.so")
+    assert str(tmp_path).encode() not in built and str(fmus.build.ROOT).encode() not in built
+    assert b"/csrc/" not in built
 
 
 def _checkout_copy(where: Path) -> Path:

@@ -7,6 +7,7 @@ Prints "ok N" with the number of threads that got through and "pythonfmu K" with
 top-level module pythonfmu is loaded afterwards. no-pythonfmu: as if pythonfmu were not installed.
 """
 
+import shutil
 import sys
 import threading
 
@@ -56,6 +57,8 @@ for t in threads:
     t.start()
 for t in threads:
     t.join()
+for folder in unzipped.values():
+    shutil.rmtree(folder, ignore_errors=True)
 print(f"ok {len(good)}")
 print(f"pythonfmu {int('pythonfmu' in sys.modules)}", flush=True)
 sys.exit(0 if len(good) == n else 3)
