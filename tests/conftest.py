@@ -83,24 +83,54 @@ def load(fmu_paths):
         f.close()
 
 
-@pytest.fixture(scope="session")
-def chost(tmp_path_factory) -> Path:
-    """fmus/examples/chost.c, compiled: a C host that calls only standard FMI functions."""
+def compile_c_host(tmp_path_factory, source: Path, *libs: str) -> Path:
+    """A C host compiled from ``source`` against fmpy's FMI 2.0 headers, into a fresh folder."""
     import shutil
-    import subprocess
 
     import fmpy
-
-    import fmus
 
     cc = shutil.which("cc")
     if cc is None:
         pytest.fail("no C compiler (cc) on this system; the FMUs' export library needs one too")
-    exe = tmp_path_factory.mktemp("chost") / "chost"
-    source = Path(fmus.__file__).parent / "examples" / "chost.c"
+    exe = tmp_path_factory.mktemp(source.stem) / source.stem
     include = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run([cc, "-O2", "-Wall", f"-I{include}", "-o", str(exe), str(source), "-ldl", "-lm"], check=True)
+    subprocess.run([cc, "-O2", "-Wall", f"-I{include}", "-o", str(exe), str(source), *libs, "-ldl", "-lm"],
+                   check=True)
     return exe
+
+
+@pytest.fixture(scope="session")
+def chost(tmp_path_factory) -> Path:
+    """fmus/examples/chost.c, compiled: a C host that calls only standard FMI functions."""
+    import fmus
+
+    return compile_c_host(tmp_path_factory, Path(fmus.__file__).parent / "examples" / "chost.c")
+
+
+@pytest.fixture(scope="session")
+def fmusim(tmp_path_factory) -> Path:
+    """fmusim, the Reference-FMUs' C host (tests/hosts/fmusim): build/fmusim/fmusim as `make test` builds
+    it, else compiled here (it needs the libxml2, minizip and zlib headers: `make fmusim` installs them)."""
+    source = ROOT / "tests" / "hosts" / "fmusim"
+    built = ROOT / "build" / "fmusim" / "fmusim"
+    newest = max(p.stat().st_mtime for p in source.rglob("*") if p.is_file())
+    if built.is_file() and built.stat().st_mtime >= newest:
+        return built
+    out = tmp_path_factory.mktemp("fmusim")
+    r = subprocess.run(["sh", str(source / "build.sh"), str(out)], capture_output=True, text=True)
+    if r.returncode != 0:
+        pytest.fail(f"building fmusim failed (run `make fmusim`, which installs its headers):\n{r.stderr[-3000:]}")
+    return out / "fmusim"
+
+
+def host_environment() -> dict[str, str]:
+    """This process's environment with the lines of ``acrobike host-env`` instead of its own
+    LD_PRELOAD, PYTHONPATH and PYTHONHOME: what a C host needs to run the FMUs."""
+    from fmus import host_env_lines
+
+    env = {k: v for k, v in os.environ.items() if k not in ("LD_PRELOAD", "PYTHONPATH", "PYTHONHOME")}
+    env.update(line.split("=", 1) for line in host_env_lines())
+    return env
 
 
 def run_children(args_list, timeout=120, parallel=4):
