@@ -332,9 +332,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="instance.name=value applied to the scenario first, as for run (also "
                             "disturbance.magnitude, .start, .duration)")
         p.add_argument("--engine", choices=("batch", "scalar"), default="batch",
-                       help="batch: compiled, many runs per task (default); scalar: simulate_direct, one at a time; "
-                            "the same numbers. Strategies the batch engine lacks (learned_throw, optimal_tracking) "
-                            "run on scalar")
+                       help="batch: the models' kernels compiled, many runs per task (default); scalar: the "
+                            "blocks as objects (the classes the FMUs run), one at a time; the same numbers")
     p = sub.add_parser("optimize", help="solve the swing-up from the scenario's start as an optimal-control "
                                         "problem on its drive (CasADi, IPOPT) and re-simulate the plan",
                        description="Writes DIR/optimize.json, DIR/trajectory.csv and DIR/trajectory.png; "

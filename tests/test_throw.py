@@ -117,6 +117,7 @@ def test_sweeps_of_the_learned_throw_run_on_both_engines_alike():
     from orchestrator import sweeps
 
     scenario = load_scenario("swingup").with_set(["plant.theta_b0_deg=0.3", "plant.theta_p0_deg=0"])
+    scenario.stop_time = 2.5
     runs = {engine: sweeps.run_points(scenario, [("plant.theta_p0_deg=0.5",)], workers=1, progress=False,
                                       engine=engine) for engine in ("batch", "scalar")}
     assert runs["batch"][0]["balanced"] == 1 and runs["batch"][0]["error"] == 0
