@@ -72,10 +72,30 @@ start time is refused there.
 
 **Calling sequence.** The FMI 2.0 co-simulation state machine is enforced: instantiated →
 (setupExperiment, enterInitializationMode) → initialization mode → (exitInitializationMode) →
-step mode → (terminate) → terminated; fmi2Reset returns to instantiated from any state. A call
-outside its states returns fmi2Error and logs "fmi2DoStep is not allowed in terminated (FMI 2.0
-state machine)". Parameters (all `fixed`) may be set while instantiated or in initialization
-mode, inputs until terminate; get calls work in every state. fmi2GetFMUstate, fmi2SetFMUstate,
+step mode → (terminate) → terminated; fmi2Reset returns to instantiated from any state. The
+library holds one table of the states each call is allowed in (the masks of the Reference-FMUs'
+`fmi2Functions.c`, `MASK_fmi2GetReal` etc., i.e. the FMI 2.0 state table) and checks it on entry to
+every call; a call outside its states returns fmi2Error and logs "fmi2DoStep is not allowed in
+terminated (FMI 2.0 state machine)":
+
+| call | allowed in |
+|---|---|
+| fmi2SetupExperiment, fmi2EnterInitializationMode | instantiated |
+| fmi2ExitInitializationMode | initialization mode |
+| fmi2DoStep, fmi2Terminate | step mode |
+| fmi2GetReal/Integer/Boolean/String, fmi2GetDirectionalDerivative | initialization mode, step mode, terminated |
+| fmi2SetReal/Integer/Boolean/String, fmi2SetRealInputDerivatives | instantiated, initialization mode, step mode |
+| fmi2GetStatus, fmi2GetReal/Integer/Boolean/StringStatus, fmi2GetRealOutputDerivatives | step mode, terminated |
+| fmi2CancelStep | none (only while an asynchronous doStep is pending, which never happens here) |
+| fmi2Reset, fmi2SetDebugLogging, fmi2FreeInstance, the FMU state calls | every state |
+
+So no value can be read before fmi2EnterInitializationMode (the calculated parameters and the
+outputs of the start values are readable in initialization mode), and fmi2Terminate from
+initialization mode is refused. A discarded doStep leaves the instance in step mode (FMI 2.0's
+stepFailed, where only the status, get, terminate, reset and state calls are allowed, is not kept
+apart), so a host may retry with another step. The FMU does not implement the Reference-FMUs'
+error state. Parameters (all `fixed`) may be set while instantiated or in initialization
+mode, inputs until terminate. fmi2GetFMUstate, fmi2SetFMUstate,
 fmi2FreeFMUstate and the (de)serialisation work in every state after instantiation, as the FMI 2.0
 state table allows; setting a state puts the instance in the FMI state it was taken in (as the
 Reference-FMUs do): a state taken before exitInitializationMode holds the parameter values and no
@@ -122,6 +142,7 @@ value.
 | GUID NULL or empty | fmi2Instantiate returns NULL | `fmi2Instantiate: fmuGUID is empty; pass the guid of modelDescription.xml` |
 | fmuResourceLocation not a folder, or without `guid.txt` | fmi2Instantiate returns NULL | `fmi2Instantiate: fmuResourceLocation file:///x/resources is not a folder (No such file or directory)` |
 | a step past stopTime | fmi2Error | see "The stop time" above |
+| an Integer value outside fmi2Integer's 32 bits (no variable can hold one through the FMI calls: a guard) | fmi2Error, not a truncated number | `fmi2GetInteger: value reference 23 = 2147483648 does not fit in fmi2Integer (-2147483648..2147483647)` |
 | SIGINT (Ctrl-C) arriving during a call | fmi2Error; the interrupt is handed back to the host's Python, which raises KeyboardInterrupt once the call returns | `fmi2DoStep: interrupted (SIGINT) inside the FMU; the call had no effect` |
 | an exception in the model code (a defect) | doStep: fmi2Discard with the traceback; other calls: fmi2Error | `fmi2GetReal: ZeroDivisionError: ...` |
 | a call after the host's Python began to shut down | fmi2Error (fmi2Terminate and fmi2FreeInstance: OK, nothing done) | `fmi2DoStep: the host's Python interpreter is shutting down` |

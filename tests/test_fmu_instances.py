@@ -60,8 +60,11 @@ def test_reset_returns_to_the_instantiated_state(load):
     f = load("BicycleAcrobot").init({"theta_p0": 0.5})
     first = _drive(f)
     f.fmu.reset()
+    f.fmu.setupExperiment(startTime=0.0)
+    f.fmu.enterInitializationMode()  # values can be read from initialisation mode on
     assert f.get("theta_p0") == 0.0  # parameters are back at their start values
-    f.init({"theta_p0": 0.5})
+    f.set(theta_p0=0.5)
+    f.fmu.exitInitializationMode()
     assert _drive(f) == first
     f.fmu.reset()
     f.init({"theta_p0": 0.5}, start_time=2.0)

@@ -77,12 +77,12 @@ def test_fmu_state_can_be_taken_and_set_before_initialisation_ends(load, phase):
     restored = f.fmu.deSerializeFMUstate(data)
     f.fmu.setFMUstate(restored)
     f.fmu.freeFMUstate(restored)
-    assert f.get("theta_p0") == 0.7
     assert f.step(0.0, 1e-3) == ERROR, "back in a state before stepping"
     assert f"not allowed in {'instantiated' if phase == 'instantiated' else 'initialization mode'}" in last_error(f)
     if phase == "instantiated":
         f.fmu.setupExperiment(startTime=0.0)
         f.fmu.enterInitializationMode()
+    assert f.get("theta_p0") == 0.7
     f.fmu.exitInitializationMode()
     assert f.get("theta_p") == 0.7
     assert f.step(0.0, 1e-3) == OK

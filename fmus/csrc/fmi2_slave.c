@@ -35,6 +35,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <float.h>
+#include <limits.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdarg.h>
@@ -376,12 +377,70 @@ static Instance *instance(fmi2Component c) {
     return in != NULL && in->magic == INSTANCE_MAGIC ? in : NULL;
 }
 
-/* Is the call allowed in the instance's phase? (bit mask of phases) */
+/* ----- the FMI 2.0 state machine: the states each call is allowed in ------------------------
+ * One bit mask per call, as the Reference-FMUs' fmi2Functions.c has them (MASK_fmi2GetReal ...),
+ * for the co-simulation states an instance can be in here: stepFailed and stepCanceled are never
+ * entered (a discarded doStep leaves the instance in step mode, so the host may retry with another
+ * step), stepInProgress neither (doStep is synchronous), and fmi2Error's state is not tracked. */
 #define IN(p) (1u << (p))
-static int allowed(Instance *in, const char *function, unsigned phases) {
-    if (phases & IN(in->phase)) return 1;
-    logf_(in, fmi2Error, "%s is not allowed in %s (FMI 2.0 state machine)", function, PHASE_NAMES[in->phase]);
-    return 0;
+#define P_I IN(PHASE_INSTANTIATED)
+#define P_INIT IN(PHASE_INITIALIZATION)
+#define P_STEP IN(PHASE_STEP)
+#define P_TERM IN(PHASE_TERMINATED)
+#define P_ANY (P_I | P_INIT | P_STEP | P_TERM)
+
+typedef enum {
+    F_FreeInstance, F_SetDebugLogging, F_SetupExperiment, F_EnterInitializationMode, F_ExitInitializationMode,
+    F_Terminate, F_Reset, F_GetReal, F_GetInteger, F_GetBoolean, F_GetString, F_SetReal, F_SetInteger,
+    F_SetBoolean, F_SetString, F_GetFMUstate, F_SetFMUstate, F_FreeFMUstate, F_SerializedFMUstateSize,
+    F_SerializeFMUstate, F_DeSerializeFMUstate, F_GetDirectionalDerivative, F_SetRealInputDerivatives,
+    F_GetRealOutputDerivatives, F_DoStep, F_CancelStep, F_GetStatus, F_GetRealStatus, F_GetIntegerStatus,
+    F_GetBooleanStatus, F_GetStringStatus, N_CALLS
+} Call;
+
+static const struct {
+    const char *name;
+    unsigned phases;
+} CALLS[N_CALLS] = {
+    [F_FreeInstance] = {"fmi2FreeInstance", P_ANY},
+    [F_SetDebugLogging] = {"fmi2SetDebugLogging", P_ANY},
+    [F_SetupExperiment] = {"fmi2SetupExperiment", P_I},
+    [F_EnterInitializationMode] = {"fmi2EnterInitializationMode", P_I},
+    [F_ExitInitializationMode] = {"fmi2ExitInitializationMode", P_INIT},
+    [F_Terminate] = {"fmi2Terminate", P_STEP},
+    [F_Reset] = {"fmi2Reset", P_ANY},
+    [F_GetReal] = {"fmi2GetReal", P_INIT | P_STEP | P_TERM},
+    [F_GetInteger] = {"fmi2GetInteger", P_INIT | P_STEP | P_TERM},
+    [F_GetBoolean] = {"fmi2GetBoolean", P_INIT | P_STEP | P_TERM},
+    [F_GetString] = {"fmi2GetString", P_INIT | P_STEP | P_TERM},
+    [F_SetReal] = {"fmi2SetReal", P_I | P_INIT | P_STEP},
+    [F_SetInteger] = {"fmi2SetInteger", P_I | P_INIT | P_STEP},
+    [F_SetBoolean] = {"fmi2SetBoolean", P_I | P_INIT | P_STEP},
+    [F_SetString] = {"fmi2SetString", P_I | P_INIT | P_STEP},
+    [F_GetFMUstate] = {"fmi2GetFMUstate", P_ANY},
+    [F_SetFMUstate] = {"fmi2SetFMUstate", P_ANY},
+    [F_FreeFMUstate] = {"fmi2FreeFMUstate", P_ANY},
+    [F_SerializedFMUstateSize] = {"fmi2SerializedFMUstateSize", P_ANY},
+    [F_SerializeFMUstate] = {"fmi2SerializeFMUstate", P_ANY},
+    [F_DeSerializeFMUstate] = {"fmi2DeSerializeFMUstate", P_ANY},
+    [F_GetDirectionalDerivative] = {"fmi2GetDirectionalDerivative", P_INIT | P_STEP | P_TERM},
+    [F_SetRealInputDerivatives] = {"fmi2SetRealInputDerivatives", P_I | P_INIT | P_STEP},
+    [F_GetRealOutputDerivatives] = {"fmi2GetRealOutputDerivatives", P_STEP | P_TERM},
+    [F_DoStep] = {"fmi2DoStep", P_STEP},
+    [F_CancelStep] = {"fmi2CancelStep", 0}, /* stepInProgress only: never here */
+    [F_GetStatus] = {"fmi2GetStatus", P_STEP | P_TERM},
+    [F_GetRealStatus] = {"fmi2GetRealStatus", P_STEP | P_TERM},
+    [F_GetIntegerStatus] = {"fmi2GetIntegerStatus", P_STEP | P_TERM},
+    [F_GetBooleanStatus] = {"fmi2GetBooleanStatus", P_STEP | P_TERM},
+    [F_GetStringStatus] = {"fmi2GetStringStatus", P_STEP | P_TERM},
+};
+
+/* The instance of c if it is one and the call is allowed in its state; else NULL, the reason logged. */
+static Instance *begin(fmi2Component c, Call f) {
+    Instance *in = instance(c);
+    if (in == NULL || (CALLS[f].phases & IN(in->phase))) return in;
+    logf_(in, fmi2Error, "%s is not allowed in %s (FMI 2.0 state machine)", CALLS[f].name, PHASE_NAMES[in->phase]);
+    return NULL;
 }
 
 /* Enter Python for an instance: GIL taken; 0 if Python is gone (nothing may be done). */
@@ -518,7 +577,7 @@ fail:
 }
 
 void fmi2FreeInstance(fmi2Component c) {
-    Instance *in = instance(c);
+    Instance *in = begin(c, F_FreeInstance);
     if (!in) return;
     if (python_alive()) {
         PyGILState_STATE gil = PyGILState_Ensure();
@@ -530,7 +589,7 @@ void fmi2FreeInstance(fmi2Component c) {
 
 fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nCategories,
                                const fmi2String categories[]) {
-    Instance *in = instance(c);
+    Instance *in = begin(c, F_SetDebugLogging);
     if (!in) return fmi2Error;
     for (size_t i = 0; i < in->n_categories; i++) free(in->categories[i]);
     free(in->categories);
@@ -549,10 +608,9 @@ fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean loggingOn, size_t nC
 /* ----- initialisation, termination, reset ------------------------------------------- */
 fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fmi2Real tolerance,
                                fmi2Real startTime, fmi2Boolean stopTimeDefined, fmi2Real stopTime) {
-    Instance *in = instance(c);
+    Instance *in = begin(c, F_SetupExperiment);
     PyGILState_STATE gil;
     if (!in) return fmi2Error;
-    if (!allowed(in, "fmi2SetupExperiment", IN(PHASE_INSTANTIATED))) return fmi2Error;
     if (stopTimeDefined && !(stopTime >= startTime)) {
         logf_(in, fmi2Error, "fmi2SetupExperiment: stopTime %.17g is before startTime %.17g", stopTime, startTime);
         return fmi2Error;
@@ -572,12 +630,11 @@ fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean toleranceDefined, fm
     return s;
 }
 
-static fmi2Status transition(fmi2Component c, const char *function, const char *method, unsigned from,
-                             Phase to) {
-    Instance *in = instance(c);
+static fmi2Status transition(fmi2Component c, Call f, const char *method, Phase to) {
+    Instance *in = begin(c, f);
+    const char *function = CALLS[f].name;
     PyGILState_STATE gil;
     if (!in) return fmi2Error;
-    if (!allowed(in, function, from)) return fmi2Error;
     if (!enter(in, function, &gil)) return fmi2Error;
     fmi2Status s = call_status(in, function, method, NULL);
     PyGILState_Release(gil);
@@ -586,14 +643,12 @@ static fmi2Status transition(fmi2Component c, const char *function, const char *
 }
 
 fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
-    return transition(c, "fmi2EnterInitializationMode", "enter_initialization_mode", IN(PHASE_INSTANTIATED),
-                      PHASE_INITIALIZATION);
+    return transition(c, F_EnterInitializationMode, "enter_initialization_mode", PHASE_INITIALIZATION);
 }
 
 /* On failure the instance stays in initialisation mode: the host may correct the parameters. */
 fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
-    return transition(c, "fmi2ExitInitializationMode", "exit_initialization_mode", IN(PHASE_INITIALIZATION),
-                      PHASE_STEP);
+    return transition(c, F_ExitInitializationMode, "exit_initialization_mode", PHASE_STEP);
 }
 
 fmi2Status fmi2Terminate(fmi2Component c) {
@@ -602,11 +657,11 @@ fmi2Status fmi2Terminate(fmi2Component c) {
         in->phase = PHASE_TERMINATED;
         return fmi2OK;
     }
-    return transition(c, "fmi2Terminate", "terminate", IN(PHASE_INITIALIZATION) | IN(PHASE_STEP), PHASE_TERMINATED);
+    return transition(c, F_Terminate, "terminate", PHASE_TERMINATED);
 }
 
 fmi2Status fmi2Reset(fmi2Component c) {
-    Instance *in = instance(c);
+    Instance *in = begin(c, F_Reset);
     PyGILState_STATE gil;
     if (!in) return fmi2Error;
     if (!enter(in, "fmi2Reset", &gil)) return fmi2Error;
@@ -640,17 +695,12 @@ static PyObject *vr_tuple(const fmi2ValueReference vr[], size_t nvr) {
     return t;
 }
 
-#define ANY_PHASE (IN(PHASE_INSTANTIATED) | IN(PHASE_INITIALIZATION) | IN(PHASE_STEP) | IN(PHASE_TERMINATED))
-#define SET_PHASES (IN(PHASE_INSTANTIATED) | IN(PHASE_INITIALIZATION) | IN(PHASE_STEP))
-/* fmi2GetFMUstate, fmi2SetFMUstate: every state after instantiation (FMI 2.0 state table) */
-#define STATE_PHASES ANY_PHASE
-
 typedef enum { T_REAL, T_INTEGER, T_BOOLEAN, T_STRING } Kind;
 
 /* getX: slave.get_x(vrs) must return a sequence of nvr values. */
-/* What every get and set checks first. 1: go on, with the GIL taken; 0: return *status. */
+/* What every get and set checks after the state. 1: go on, with the GIL taken; 0: return *status. */
 static int begin_values(Instance *in, const char *function, const fmi2ValueReference vr[], size_t nvr,
-                        const void *values, unsigned phases, PyGILState_STATE *gil, fmi2Status *status) {
+                        const void *values, PyGILState_STATE *gil, fmi2Status *status) {
     *status = fmi2Error;
     if (!in) return 0;
     if (nvr == 0) {
@@ -661,15 +711,34 @@ static int begin_values(Instance *in, const char *function, const fmi2ValueRefer
         logf_(in, fmi2Error, "%s: NULL value reference or value array", function);
         return 0;
     }
-    return allowed(in, function, phases) && enter(in, function, gil);
+    return enter(in, function, gil);
 }
 
-static fmi2Status get_values(fmi2Component c, const char *function, int method, Kind kind,
-                             const fmi2ValueReference vr[], size_t nvr, void *out) {
-    Instance *in = instance(c);
+/* An Integer value into *out: 0 if it does not fit in fmi2Integer (the reason logged; GIL held). */
+static int to_integer(Instance *in, const char *function, fmi2ValueReference vr, PyObject *v, fmi2Integer *out) {
+    int overflow = 0;
+    long long x = PyLong_AsLongLongAndOverflow(v, &overflow);
+    if (x == -1 && PyErr_Occurred()) return 0;
+    if (overflow == 0 && x >= INT_MIN && x <= INT_MAX) {
+        *out = (fmi2Integer)x;
+        return 1;
+    }
+    PyObject *text = PyObject_Str(v);
+    const char *t = text ? PyUnicode_AsUTF8(text) : NULL;
+    logf_(in, fmi2Error, "%s: value reference %u = %s does not fit in fmi2Integer (%d..%d)", function, vr,
+          t ? t : "?", INT_MIN, INT_MAX);
+    Py_XDECREF(text);
+    PyErr_Clear();
+    return 0;
+}
+
+static fmi2Status get_values(fmi2Component c, Call f, int method, Kind kind, const fmi2ValueReference vr[],
+                             size_t nvr, void *out) {
+    Instance *in = begin(c, f);
+    const char *function = CALLS[f].name;
     PyGILState_STATE gil;
     fmi2Status s;
-    if (!begin_values(in, function, vr, nvr, out, ANY_PHASE, &gil, &s)) return s;
+    if (!begin_values(in, function, vr, nvr, out, &gil, &s)) return s;
     s = fmi2OK;
     PyObject *vrs = vr_tuple(vr, nvr);
     PyObject *r = vrs ? call_bound(in, function, in->methods[method], &vrs, 1) : NULL;
@@ -692,7 +761,8 @@ static fmi2Status get_values(fmi2Component c, const char *function, int method, 
                 ((fmi2Real *)out)[i] = PyFloat_AsDouble(v);
                 break;
             case T_INTEGER:
-                ((fmi2Integer *)out)[i] = (fmi2Integer)PyLong_AsLong(v);
+                if (!to_integer(in, function, vr[i], v, &((fmi2Integer *)out)[i]) && !PyErr_Occurred())
+                    s = fmi2Error;
                 break;
             case T_BOOLEAN: {
                 int b = PyObject_IsTrue(v);
@@ -721,12 +791,13 @@ static fmi2Status get_values(fmi2Component c, const char *function, int method, 
     return s;
 }
 
-static fmi2Status set_values(fmi2Component c, const char *function, int method, Kind kind,
-                             const fmi2ValueReference vr[], size_t nvr, const void *values) {
-    Instance *in = instance(c);
+static fmi2Status set_values(fmi2Component c, Call f, int method, Kind kind, const fmi2ValueReference vr[],
+                             size_t nvr, const void *values) {
+    Instance *in = begin(c, f);
+    const char *function = CALLS[f].name;
     PyGILState_STATE gil;
     fmi2Status s;
-    if (!begin_values(in, function, vr, nvr, values, SET_PHASES, &gil, &s)) return s;
+    if (!begin_values(in, function, vr, nvr, values, &gil, &s)) return s;
     s = fmi2OK;
     PyObject *vrs = vr_tuple(vr, nvr);
     PyObject *vals = PyTuple_New((Py_ssize_t)nvr);
@@ -763,28 +834,28 @@ static fmi2Status set_values(fmi2Component c, const char *function, int method, 
 }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-    return get_values(c, "fmi2GetReal", M_GET_REAL, T_REAL, vr, nvr, value);
+    return get_values(c, F_GetReal, M_GET_REAL, T_REAL, vr, nvr, value);
 }
 fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
-    return get_values(c, "fmi2GetInteger", M_GET_INTEGER, T_INTEGER, vr, nvr, value);
+    return get_values(c, F_GetInteger, M_GET_INTEGER, T_INTEGER, vr, nvr, value);
 }
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[]) {
-    return get_values(c, "fmi2GetBoolean", M_GET_BOOLEAN, T_BOOLEAN, vr, nvr, value);
+    return get_values(c, F_GetBoolean, M_GET_BOOLEAN, T_BOOLEAN, vr, nvr, value);
 }
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2String value[]) {
-    return get_values(c, "fmi2GetString", M_GET_STRING, T_STRING, vr, nvr, (void *)value);
+    return get_values(c, F_GetString, M_GET_STRING, T_STRING, vr, nvr, (void *)value);
 }
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-    return set_values(c, "fmi2SetReal", M_SET_REAL, T_REAL, vr, nvr, value);
+    return set_values(c, F_SetReal, M_SET_REAL, T_REAL, vr, nvr, value);
 }
 fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
-    return set_values(c, "fmi2SetInteger", M_SET_INTEGER, T_INTEGER, vr, nvr, value);
+    return set_values(c, F_SetInteger, M_SET_INTEGER, T_INTEGER, vr, nvr, value);
 }
 fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Boolean value[]) {
-    return set_values(c, "fmi2SetBoolean", M_SET_BOOLEAN, T_BOOLEAN, vr, nvr, value);
+    return set_values(c, F_SetBoolean, M_SET_BOOLEAN, T_BOOLEAN, vr, nvr, value);
 }
 fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2String value[]) {
-    return set_values(c, "fmi2SetString", M_SET_STRING, T_STRING, vr, nvr, value);
+    return set_values(c, F_SetString, M_SET_STRING, T_STRING, vr, nvr, value);
 }
 
 /* ----- FMU state: bytes from slave._fmu_state_to_bytes(slave._get_fmu_state()) ----------- */
@@ -814,7 +885,7 @@ static State *new_state(const char *data, size_t size) {
 }
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
-    Instance *in = instance(c);
+    Instance *in = begin(c, F_GetFMUstate);
     PyGILState_STATE gil;
     if (!in) return fmi2Error;
     if (FMUstate == NULL) {
@@ -822,7 +893,6 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
         return fmi2Error;
     }
     if (*FMUstate != NULL && !state_of(in, "fmi2GetFMUstate", *FMUstate)) return fmi2Error;
-    if (!allowed(in, "fmi2GetFMUstate", STATE_PHASES)) return fmi2Error;
     if (!enter(in, "fmi2GetFMUstate", &gil)) return fmi2Error;
     fmi2Status s = fmi2Error;
     PyObject *state = call(in, "fmi2GetFMUstate", "_get_fmu_state", NULL);
@@ -888,16 +958,15 @@ static fmi2Status restore(Instance *in, const char *function, const char *data, 
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
-    Instance *in = instance(c);
+    Instance *in = begin(c, F_SetFMUstate);
     if (!in) return fmi2Error;
     State *st = state_of(in, "fmi2SetFMUstate", FMUstate);
     if (!st) return fmi2Error;
-    if (!allowed(in, "fmi2SetFMUstate", STATE_PHASES)) return fmi2Error;
     return restore(in, "fmi2SetFMUstate", st->data, st->size, 1);
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
-    Instance *in = instance(c);
+    Instance *in = begin(c, F_FreeFMUstate);
     if (!in) return fmi2Error;
     if (FMUstate == NULL) return fmi2OK;
     if (*(void *const *)FMUstate == (void *)FMUstate && ((State *)FMUstate)->magic == STATE_MAGIC) {
@@ -916,7 +985,7 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
 }
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size) {
-    Instance *in = instance(c);
+    Instance *in = begin(c, F_SerializedFMUstateSize);
     if (!in) return fmi2Error;
     State *st = state_of(in, "fmi2SerializedFMUstateSize", FMUstate);
     if (!st) return fmi2Error;
@@ -929,7 +998,7 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, si
 }
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size) {
-    Instance *in = instance(c);
+    Instance *in = begin(c, F_SerializeFMUstate);
     if (!in) return fmi2Error;
     State *st = state_of(in, "fmi2SerializeFMUstate", FMUstate);
     if (!st) return fmi2Error;
@@ -943,7 +1012,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byt
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
                                    fmi2FMUstate *FMUstate) {
-    Instance *in = instance(c);
+    Instance *in = begin(c, F_DeSerializeFMUstate);
     if (!in) return fmi2Error;
     if (FMUstate == NULL || (serializedState == NULL && size > 0)) {
         logf_(in, fmi2Error, "fmi2DeSerializeFMUstate: NULL pointer");
@@ -959,7 +1028,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedSta
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,
                                         const fmi2ValueReference vKnown_ref[], size_t nKnown,
                                         const fmi2Real dvKnown[], fmi2Real dvUnknown[]) {
-    Instance *in = instance(c);
+    Instance *in = begin(c, F_GetDirectionalDerivative);
     if (in) logf_(in, fmi2Error, "fmi2GetDirectionalDerivative is not supported (providesDirectionalDerivative=false)");
     return fmi2Error;
 }
@@ -967,24 +1036,23 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReferenc
 /* ----- co-simulation ---------------------------------------------------------------------- */
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                        const fmi2Integer order[], const fmi2Real value[]) {
-    Instance *in = instance(c);
+    Instance *in = begin(c, F_SetRealInputDerivatives);
     if (in) logf_(in, fmi2Error, "fmi2SetRealInputDerivatives is not supported (canInterpolateInputs=false)");
     return fmi2Error;
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                         const fmi2Integer order[], fmi2Real value[]) {
-    Instance *in = instance(c);
+    Instance *in = begin(c, F_GetRealOutputDerivatives);
     if (in) logf_(in, fmi2Error, "fmi2GetRealOutputDerivatives is not supported (maxOutputDerivativeOrder=0)");
     return fmi2Error;
 }
 
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2Real communicationStepSize,
                       fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
-    Instance *in = instance(c);
+    Instance *in = begin(c, F_DoStep);
     PyGILState_STATE gil;
     if (!in) return fmi2Error;
-    if (!allowed(in, "fmi2DoStep", IN(PHASE_STEP))) return fmi2Error;
     if (in->stop_time_defined) {
         double end = currentCommunicationPoint + communicationStepSize;
         double tol = fmax(TIME_TOL, 64 * DBL_EPSILON * fabs(in->stop_time));
@@ -1011,8 +1079,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint, fmi2R
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c) {
-    Instance *in = instance(c);
-    if (in) logf_(in, fmi2Error, "fmi2CancelStep: doStep never runs asynchronously here");
+    (void)begin(c, F_CancelStep); /* allowed in no state here: doStep never runs asynchronously */
     return fmi2Error;
 }
 
@@ -1032,8 +1099,9 @@ static fmi2Status no_status(Instance *in, const char *function, fmi2StatusKind s
     return fmi2Discard;
 }
 
-static Instance *status_instance(fmi2Component c, const char *function, const void *value) {
-    Instance *in = instance(c);
+static Instance *status_instance(fmi2Component c, Call f, const void *value) {
+    Instance *in = begin(c, f);
+    const char *function = CALLS[f].name;
     if (in && value == NULL) {
         logf_(in, fmi2Error, "%s: NULL value pointer", function);
         return NULL;
@@ -1042,12 +1110,12 @@ static Instance *status_instance(fmi2Component c, const char *function, const vo
 }
 
 fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
-    Instance *in = status_instance(c, "fmi2GetStatus", value);
+    Instance *in = status_instance(c, F_GetStatus, value);
     return in ? no_status(in, "fmi2GetStatus", s) : fmi2Error;
 }
 
 fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
-    Instance *in = status_instance(c, "fmi2GetRealStatus", value);
+    Instance *in = status_instance(c, F_GetRealStatus, value);
     PyGILState_STATE gil;
     if (!in) return fmi2Error;
     if (s != fmi2LastSuccessfulTime) return no_status(in, "fmi2GetRealStatus", s);
@@ -1063,12 +1131,12 @@ fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *
 }
 
 fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
-    Instance *in = status_instance(c, "fmi2GetIntegerStatus", value);
+    Instance *in = status_instance(c, F_GetIntegerStatus, value);
     return in ? no_status(in, "fmi2GetIntegerStatus", s) : fmi2Error;
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
-    Instance *in = status_instance(c, "fmi2GetBooleanStatus", value);
+    Instance *in = status_instance(c, F_GetBooleanStatus, value);
     if (!in) return fmi2Error;
     if (s != fmi2Terminated) return no_status(in, "fmi2GetBooleanStatus", s);
     *value = in->phase == PHASE_TERMINATED ? fmi2True : fmi2False;
@@ -1076,6 +1144,6 @@ fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boo
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
-    Instance *in = status_instance(c, "fmi2GetStringStatus", value);
+    Instance *in = status_instance(c, F_GetStringStatus, value);
     return in ? no_status(in, "fmi2GetStringStatus", s) : fmi2Error;
 }
