@@ -204,6 +204,27 @@ the push (θb minimum −3.66°, master −3.65°).
 libcosim runs the same file with its bindings and stays within 0.3° of the master
 (`tests/test_libcosim_ssp.py`).
 
+**OMSimulator** (OpenModelica) does not load the `.ssp`: its SSP import rejects the
+`ssd:Annotations` (`osp:StepSizeHint`) inside a component and wants its own system-type annotation.
+So `acrobike run` (`orchestrator.ssp.make_ssp`) writes beside `NAME.ssp` a script `NAME_omsimulator.py`
+that builds the same system through OMSimulator's Python API (`from OMSimulator import OMSimulator`):
+it unpacks the FMUs of `NAME.ssp` into `NAME_omsimulator/`, adds a weakly coupled system
+(`oms_system_wc`) with one sub-model per component, the `.ssp`'s connections, its stop time and, as
+the one fixed step of every FMU, its base step (`osp:FixedStepAlgorithm baseStepSize`; the
+per-component steps are listed in the script's `STEPS`, OMSimulator's weakly coupled master has no
+per-FMU step), sets the ParameterBindings after `instantiate`, and runs initialize, simulate,
+terminate, delete, stopping at the first status worse than warning; results go to
+`NAME_omsimulator.csv` (or the file given as its argument). Run it with OMSimulator's Python package
+importable and the FMUs' environment: `env $(acrobike host-env) python3 NAME_omsimulator.py`.
+The script was written against OMSimulator's documented API (its Python wrapper's `newModel`,
+`addSystem`, `addSubModel`, `addConnection`, `setReal`/`setInteger`/`setBoolean`, `setFixedStepSize`,
+`setStopTime`, `setResultFile`, `instantiate` … `delete`) and has **not been run in OMSimulator
+here** (OMSimulator is not installed in this environment). `tests/test_omsimulator_script.py` checks
+what can be checked without it: the script compiles, and run against a fake `OMSimulator` module that
+records the calls it adds exactly the `.ssp`'s FMUs (the same bytes), connections and parameters (in
+their FMI types), the base step and the stop time, in that calling order, and stops with the status
+of a failing call.
+
 **Non-Python hosts** (C, Java, OMSimulator, …): the FMU binary is not linked against libpython,
 and an interpreter it starts does not know the virtual environment. Run the host with the two
 lines that

@@ -95,7 +95,12 @@ def _cmd_run(args) -> int:
         sidecar = write_sidecar(out / f"{stem}.json", describe(scenario, args.set or [], args.direct,
                                                                 None if args.direct else _fmu_dir(args)))
     print(summarize(rows, with_motor))
-    print(f"trace: {csv}, {sidecar.name}" + ("" if ssp is None else f", system: {ssp.name}"))
+    system = "" if ssp is None else f", system: {ssp.name}"
+    if ssp is not None and ssp.is_file():  # kept only when the run went to its end
+        from .ssp import write_omsimulator_script
+
+        system += f" (OMSimulator: {write_omsimulator_script(ssp).name})"
+    print(f"trace: {csv}, {sidecar.name}{system}")
     if args.plot:
         png = plot_trace(rows, out / f"{stem}.png", f"{scenario.name}: {scenario.title}")
         print(f"plot: {png}")

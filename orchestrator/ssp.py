@@ -2,7 +2,8 @@
 
 An .ssp is a zip with SystemStructure.ssd and the FMUs under resources/. A scenario's .ssp
 carries its parameters as ParameterBindings and its communication steps as
-osp:StepSizeHint annotations, so libcosim runs the same system from the same file.
+osp:StepSizeHint annotations, so libcosim runs the same system from the same file. Beside it
+make_ssp writes a Python script that builds and runs the same system in OMSimulator.
 """
 
 from __future__ import annotations
@@ -72,7 +73,8 @@ def make_ssp(scenario, fmu_dir: Path, out: Path) -> Path:
     fmu_dir : Path
         The folder with the three built FMUs (ValueError if one is missing).
     out : Path
-        The file to write.
+        The file to write; beside it, ``omsimulator_script_path(out)``, the script that runs the same
+        system in OMSimulator (whose SSP import does not take this file).
 
     Returns
     -------
@@ -108,6 +110,7 @@ def make_ssp(scenario, fmu_dir: Path, out: Path) -> Path:
             if not fmu.is_file():
                 raise ValueError(f"missing FMU {fmu}; run `acrobike build-fmus`")
             zf.write(fmu, comp.get("source"))
+    write_omsimulator_script(out)
     return out
 
 
@@ -175,3 +178,130 @@ def fmpy_parameter_set(path: Path):
                         value = value.strip().lower() in ("true", "1")
                     out.append(Parameter(name=f"{component.name}.{p.name}", type=p.type, value=value))
     return ParameterSet(name=Path(path).stem, parameters=out)
+
+
+# ----- OMSimulator ---------------------------------------------------------------------------------
+#: The script make_ssp writes beside an .ssp for OMSimulator, whose SSP import does not take ours (it
+#: rejects ssd:Annotations inside a component and wants its own system-type annotation). Written
+#: against OMSimulator's documented Python API (`from OMSimulator import OMSimulator`, the oms_* calls
+#: of its Lua and scripting examples); $-fields are filled by omsimulator_script.
+OMS_TEMPLATE = '''\
+#!/usr/bin/env python3
+"""Run $ssp_name in OMSimulator: the same FMUs, parameters, connections and stop time, built through
+OMSimulator's Python API, since its SSP import does not take the .ssp (written by acrobike).
+
+    python3 $script_name [result file]   (default: $result beside this script)
+
+Needs OMSimulator's Python package (`from OMSimulator import OMSimulator`) and libOMSimulator, and the
+environment of `acrobike host-env` for the FMUs. The FMUs are taken from $ssp_name, unpacked beside
+it. OMSimulator's weakly coupled system steps every FMU at one step, the .ssp's base step
+($base_step s); the .ssp's own steps per component (osp:StepSizeHint) are listed in STEPS.
+"""
+
+import sys
+import zipfile
+from pathlib import Path
+
+from OMSimulator import OMSimulator
+
+HERE = Path(__file__).resolve().parent
+SSP = HERE / $ssp_name_repr
+MODEL = "acrobike"
+SYSTEM = MODEL + ".root"
+#: (component, FMU inside the .ssp)
+COMPONENTS = $components
+#: (component, parameter, FMI type, value): the .ssp's ParameterBindings
+PARAMETERS = $parameters
+#: (from component, output, to component, input)
+CONNECTIONS = $connections
+#: the communication step of each component in the .ssp [s]
+STEPS = $steps
+BASE_STEP = $base_step
+STOP_TIME = $stop_time
+RESULT = $result_repr
+
+
+def check(status, call):
+    """Stop on a status worse than oms_status_warning."""
+    if status not in (0, 1):
+        sys.exit(f"OMSimulator: {call} returned status {status}")
+
+
+def main(result=HERE / RESULT):
+    unpacked = HERE / (SSP.stem + "_omsimulator")
+    with zipfile.ZipFile(SSP) as ssp:
+        for _, source in COMPONENTS:
+            ssp.extract(source, unpacked)
+    oms = OMSimulator()
+    check(oms.setTempDirectory(str(unpacked / "temp")), "setTempDirectory")
+    check(oms.newModel(MODEL), "newModel")
+    check(oms.addSystem(SYSTEM, oms.system_wc), "addSystem")
+    for name, source in COMPONENTS:
+        check(oms.addSubModel(f"{SYSTEM}.{name}", str(unpacked / source)), f"addSubModel {name}")
+    for a, output, b, input_ in CONNECTIONS:
+        check(oms.addConnection(f"{SYSTEM}.{a}.{output}", f"{SYSTEM}.{b}.{input_}"),
+              f"addConnection {a}.{output} -> {b}.{input_}")
+    check(oms.setResultFile(MODEL, str(result), 100), "setResultFile")
+    check(oms.setStartTime(MODEL, 0.0), "setStartTime")
+    check(oms.setStopTime(MODEL, STOP_TIME), "setStopTime")
+    check(oms.setFixedStepSize(SYSTEM, BASE_STEP), "setFixedStepSize")
+    check(oms.instantiate(MODEL), "instantiate")
+    setters = {"Real": oms.setReal, "Integer": oms.setInteger, "Boolean": oms.setBoolean}
+    for name, parameter, kind, value in PARAMETERS:
+        check(setters[kind](f"{SYSTEM}.{name}.{parameter}", value), f"set{kind} {name}.{parameter}")
+    check(oms.initialize(MODEL), "initialize")
+    check(oms.simulate(MODEL), "simulate")
+    check(oms.terminate(MODEL), "terminate")
+    check(oms.delete(MODEL), "delete")
+
+
+if __name__ == "__main__":
+    main(*sys.argv[1:2])
+'''
+
+
+def omsimulator_script_path(ssp: Path) -> Path:
+    """Where make_ssp writes the OMSimulator script of an .ssp: NAME_omsimulator.py beside NAME.ssp."""
+    ssp = Path(ssp)
+    return ssp.with_name(f"{ssp.stem}_omsimulator.py")
+
+
+def _python_value(kind: str, value):
+    """A ParameterBinding's value (fmpy gives text or numbers) as the Python value of its FMI type."""
+    if kind == "Boolean":
+        return value if isinstance(value, bool) else str(value).strip().lower() in ("true", "1")
+    return int(value) if kind == "Integer" else float(value)
+
+
+def _lines(items) -> str:
+    return "[\n" + "".join(f"    {item!r},\n" for item in items) + "]"
+
+
+def omsimulator_script(ssp: Path) -> str:
+    """The text of the OMSimulator Python script that runs the system of ``ssp`` (see OMS_TEMPLATE)."""
+    from string import Template
+
+    ssp = Path(ssp)
+    system = read_system(ssp)
+    with zipfile.ZipFile(ssp) as zf:
+        root = etree.fromstring(zf.read("SystemStructure.ssd"))
+    experiment = root.find("ssd:DefaultExperiment", NS)
+    base_step = float(experiment.find(".//osp:FixedStepAlgorithm", NS).get("baseStepSize"))
+    result = f"{ssp.stem}_omsimulator.csv"
+    return Template(OMS_TEMPLATE).substitute(
+        ssp_name=ssp.name, ssp_name_repr=repr(ssp.name), script_name=omsimulator_script_path(ssp).name,
+        result=result, result_repr=repr(result), base_step=repr(base_step),
+        stop_time=repr(float(experiment.get("stopTime"))),
+        components=_lines((c.name, c.source) for c in system.components),
+        parameters=_lines((c.name, p, kind, _python_value(kind, value))
+                          for c in system.components for p, (kind, value) in c.parameters.items()),
+        connections=_lines(system.connections),
+        steps="{" + ", ".join(f"{c.name!r}: {c.step!r}" for c in system.components) + "}")
+
+
+def write_omsimulator_script(ssp: Path) -> Path:
+    """Write the OMSimulator script of ``ssp`` beside it (``omsimulator_script_path``); returns its path.
+    make_ssp does; so does ``acrobike run`` for the .ssp it keeps, once it is in its place."""
+    path = omsimulator_script_path(ssp)
+    path.write_text(omsimulator_script(ssp), encoding="utf-8")
+    return path

@@ -188,6 +188,8 @@ def test_each_run_says_what_produced_it_and_tags_keep_runs_apart(tmp_path, fmu_d
         for name in fmus:
             (member,) = [n for n in names if n.endswith(f"{name}.fmu")]
             assert ssp.read(member) == (fmu_dir / f"{name}.fmu").read_bytes()
+    assert "system: default.ssp (OMSimulator: default_omsimulator.py)" in result.stdout
+    assert "SSP = HERE / 'default.ssp'" in (tmp_path / "default_omsimulator.py").read_text(encoding="utf-8")
     assert not (tmp_path / "fig4_04-a.ssp").exists(), "a direct run has no system"
     refused = acrobike("run", "fig4_04", "--direct", "--tag", "a/b")
     assert refused.returncode == 2 and "--tag takes letters" in refused.stderr
