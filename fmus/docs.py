@@ -72,10 +72,30 @@ start time is refused there.
 
 **Calling sequence.** The FMI 2.0 co-simulation state machine is enforced: instantiated →
 (setupExperiment, enterInitializationMode) → initialization mode → (exitInitializationMode) →
-step mode → (terminate) → terminated; fmi2Reset returns to instantiated from any state. A call
-outside its states returns fmi2Error and logs "fmi2DoStep is not allowed in terminated (FMI 2.0
-state machine)". Parameters (all `fixed`) may be set while instantiated or in initialization
-mode, inputs until terminate; get calls work in every state. fmi2GetFMUstate, fmi2SetFMUstate,
+step mode → (terminate) → terminated; fmi2Reset returns to instantiated from any state. The
+library holds one table of the states each call is allowed in (the masks of the Reference-FMUs'
+`fmi2Functions.c`, `MASK_fmi2GetReal` etc., i.e. the FMI 2.0 state table) and checks it on entry to
+every call; a call outside its states returns fmi2Error and logs "fmi2DoStep is not allowed in
+terminated (FMI 2.0 state machine)":
+
+| call | allowed in |
+|---|---|
+| fmi2SetupExperiment, fmi2EnterInitializationMode | instantiated |
+| fmi2ExitInitializationMode | initialization mode |
+| fmi2DoStep, fmi2Terminate | step mode |
+| fmi2GetReal/Integer/Boolean/String, fmi2GetDirectionalDerivative | initialization mode, step mode, terminated |
+| fmi2SetReal/Integer/Boolean/String, fmi2SetRealInputDerivatives | instantiated, initialization mode, step mode |
+| fmi2GetStatus, fmi2GetReal/Integer/Boolean/StringStatus, fmi2GetRealOutputDerivatives | step mode, terminated |
+| fmi2CancelStep | none (only while an asynchronous doStep is pending, which never happens here) |
+| fmi2Reset, fmi2SetDebugLogging, fmi2FreeInstance, the FMU state calls | every state |
+
+So no value can be read before fmi2EnterInitializationMode (the calculated parameters and the
+outputs of the start values are readable in initialization mode), and fmi2Terminate from
+initialization mode is refused. A discarded doStep leaves the instance in step mode (FMI 2.0's
+stepFailed, where only the status, get, terminate, reset and state calls are allowed, is not kept
+apart), so a host may retry with another step. The FMU does not implement the Reference-FMUs'
+error state. Parameters (all `fixed`) may be set while instantiated or in initialization
+mode, inputs until terminate. fmi2GetFMUstate, fmi2SetFMUstate,
 fmi2FreeFMUstate and the (de)serialisation work in every state after instantiation, as the FMI 2.0
 state table allows; setting a state puts the instance in the FMI state it was taken in (as the
 Reference-FMUs do): a state taken before exitInitializationMode holds the parameter values and no
@@ -122,6 +142,7 @@ value.
 | GUID NULL or empty | fmi2Instantiate returns NULL | `fmi2Instantiate: fmuGUID is empty; pass the guid of modelDescription.xml` |
 | fmuResourceLocation not a folder, or without `guid.txt` | fmi2Instantiate returns NULL | `fmi2Instantiate: fmuResourceLocation file:///x/resources is not a folder (No such file or directory)` |
 | a step past stopTime | fmi2Error | see "The stop time" above |
+| an Integer value outside fmi2Integer's 32 bits (no variable can hold one through the FMI calls: a guard) | fmi2Error, not a truncated number | `fmi2GetInteger: value reference 23 = 2147483648 does not fit in fmi2Integer (-2147483648..2147483647)` |
 | SIGINT (Ctrl-C) arriving during a call | fmi2Error; the interrupt is handed back to the host's Python, which raises KeyboardInterrupt once the call returns | `fmi2DoStep: interrupted (SIGINT) inside the FMU; the call had no effect` |
 | an exception in the model code (a defect) | doStep: fmi2Discard with the traceback; other calls: fmi2Error | `fmi2GetReal: ZeroDivisionError: ...` |
 | a call after the host's Python began to shut down | fmi2Error (fmi2Terminate and fmi2FreeInstance: OK, nothing done) | `fmi2DoStep: the host's Python interpreter is shutting down` |
@@ -182,6 +203,27 @@ the push (θb minimum −3.66°, master −3.65°).
 
 libcosim runs the same file with its bindings and stays within 0.3° of the master
 (`tests/test_libcosim_ssp.py`).
+
+**OMSimulator** (OpenModelica) does not load the `.ssp`: its SSP import rejects the
+`ssd:Annotations` (`osp:StepSizeHint`) inside a component and wants its own system-type annotation.
+So `acrobike run` (`orchestrator.ssp.make_ssp`) writes beside `NAME.ssp` a script `NAME_omsimulator.py`
+that builds the same system through OMSimulator's Python API (`from OMSimulator import OMSimulator`):
+it unpacks the FMUs of `NAME.ssp` into `NAME_omsimulator/`, adds a weakly coupled system
+(`oms_system_wc`) with one sub-model per component, the `.ssp`'s connections, its stop time and, as
+the one fixed step of every FMU, its base step (`osp:FixedStepAlgorithm baseStepSize`; the
+per-component steps are listed in the script's `STEPS`, OMSimulator's weakly coupled master has no
+per-FMU step), sets the ParameterBindings after `instantiate`, and runs initialize, simulate,
+terminate, delete, stopping at the first status worse than warning; results go to
+`NAME_omsimulator.csv` (or the file given as its argument). Run it with OMSimulator's Python package
+importable and the FMUs' environment: `env $(acrobike host-env) python3 NAME_omsimulator.py`.
+The script was written against OMSimulator's documented API (its Python wrapper's `newModel`,
+`addSystem`, `addSubModel`, `addConnection`, `setReal`/`setInteger`/`setBoolean`, `setFixedStepSize`,
+`setStopTime`, `setResultFile`, `instantiate` … `delete`) and has **not been run in OMSimulator
+here** (OMSimulator is not installed in this environment). `tests/test_omsimulator_script.py` checks
+what can be checked without it: the script compiles, and run against a fake `OMSimulator` module that
+records the calls it adds exactly the `.ssp`'s FMUs (the same bytes), connections and parameters (in
+their FMI types), the base step and the stop time, in that calling order, and stops with the status
+of a failing call.
 
 **Non-Python hosts** (C, Java, OMSimulator, …): the FMU binary is not linked against libpython,
 and an interpreter it starts does not know the virtual environment. Run the host with the two
