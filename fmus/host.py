@@ -145,6 +145,7 @@ class Fmu:
             raise FmuError(f"{instance_name}: fmi2Instantiate failed{self.reason()}", "fmi2Instantiate") from None
         self._c = c_void_p(self.fmu.component)
         self._closed = False
+        self._initialised = False   # init() ran: the instance is in step mode, where fmi2Terminate is allowed
 
     # ----- fmpy's calls, by name ----------------------------------------------------------
     def set(self, **values) -> None:
@@ -189,6 +190,7 @@ class Fmu:
         if values:
             self.set(**values)
         self.fmu.exitInitializationMode()
+        self._initialised = True
         return self
 
     def step(self, t: float, h: float) -> int:
@@ -323,13 +325,14 @@ class Fmu:
         return step
 
     def close(self) -> None:
-        """fmi2Terminate and fmi2FreeInstance (once), in whatever state the instance is, and remove the
-        unzipped folder if it is this wrapper's."""
+        """fmi2Terminate (after ``init``, where the state machine allows it) and fmi2FreeInstance (once, in
+        whatever state the instance is), and remove the unzipped folder if it is this wrapper's."""
         if self._closed:
             return
         self._closed = True
         try:
-            self.raw("fmi2Terminate")(self._c)
+            if self._initialised:
+                self.raw("fmi2Terminate")(self._c)
         finally:
             free = self.fmu.dll["fmi2FreeInstance"]
             free.restype, free.argtypes = None, None
