@@ -258,21 +258,24 @@ class AcrobikeSlave(Fmi2Slave):
                     self._fail(f"doStep refused at t = {t!r} s: input {name} must be finite, got {value!r}")
                     return False
             model = self._model
-            saved = model.get_state()
-            try:
+            saved, saved_outputs = model.get_state(), dict(self._outputs)
+            try:   # the step, its outputs and the FMU's time change together or not at all (a SIGINT inside)
                 model.step(t, h, self._values)
                 outputs = model.outputs()
+                bad = next((i for i in self._real_output_index if not math.isfinite(outputs[i])), None)
+                if bad is None:
+                    self._outputs.update(zip(self._step_outputs, outputs, strict=True))
+                    self._time = t + h
             except BaseException:
                 model.set_state(saved)
+                self._outputs.clear()
+                self._outputs.update(saved_outputs)
                 raise
-            for i in self._real_output_index:
-                if not math.isfinite(outputs[i]):
-                    model.set_state(saved)
-                    self._fail(f"doStep discarded at t = {t!r} s, h = {h!r} s: output {self._step_outputs[i]} "
-                               f"would be {outputs[i]!r}; the FMU stays at its state before the step")
-                    return False
-            self._outputs.update(zip(self._step_outputs, outputs, strict=True))
-            self._time = t + h
+            if bad is not None:
+                model.set_state(saved)
+                self._fail(f"doStep discarded at t = {t!r} s, h = {h!r} s: output {self._step_outputs[bad]} "
+                           f"would be {outputs[bad]!r}; the FMU stays at its state before the step")
+                return False
             return True
         except Exception as exc:  # noqa: BLE001 - an escaping exception would be fmi2Error, not Discard
             detail = "" if isinstance(exc, ValueError) else "\n" + traceback.format_exc()
