@@ -48,10 +48,12 @@ def code_digest(sources) -> str:
 
 def build_sources() -> list[Path]:
     """The files a build depends on: every module of the model packages (their kernels and the constants
-    the kernels read), the batch engine and this file."""
+    the kernels read), every other module that defines kernels (the batch engine's loop, the balance
+    criterion) and this file."""
     root = Path(__file__).resolve().parent.parent
     files = [f for package in ("plant", "motor", "controller") for f in sorted((root / package).glob("*.py"))]
-    return [*files, root / "orchestrator" / "batch.py", Path(__file__).resolve()]
+    others = sorted({Path(inspect.getfile(f)).resolve() for f in KERNELS} - set(files))
+    return [*files, *others, Path(__file__).resolve()]
 
 
 @functools.lru_cache(maxsize=1)

@@ -179,6 +179,9 @@ def test_the_build_is_keyed_by_the_kernels_code_not_their_docstrings():
     assert engine.code_digest([source]) == engine.code_digest([source.replace("Doc.", "Other doc.")
                                                                .replace("# a comment", "# another")])
     assert engine.code_digest([source]) != engine.code_digest([source.replace("x + 1", "x + 2")])
+    names = {path.name for path in engine.build_sources()}
+    assert {"kernels.py", "laws.py", "throw.py", "batch.py", "criterion.py", "engine.py"} <= names, \
+        "every module that defines a kernel keys the build"
     build = engine.compiled(__import__("orchestrator.batch", fromlist=["run_all"]).run_all)
     simulate_batch([load_scenario("fig4_04_1khz").to_setup()])
     assert engine.cached(build), "the engine's build is in numba's cache, under the kernels' code"
