@@ -122,8 +122,10 @@ def _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a):
 
 
 @kernel
-def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep):
-    """One trajectory (direct.run_blocks); writes its evaluation into ``result``; returns (status, rows)."""
+def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep, written):
+    """One trajectory: sensors → controller → drive → plant on the base step, each block at its own step (the
+    order of direct.run_blocks and of the master). Writes its evaluation into ``result``, its rows into
+    ``trace`` (with ``keep``) and their count into ``written[0]`` as it goes; returns the status."""
     lm, n_steps, n_plant, n_motor, n_ctrl, n_out, n_sub = I[LM], I[N_STEPS], I[N_PLANT], I[N_MOTOR], I[N_CTRL], \
         I[N_OUT], I[N_SUB]
     has_drive, has_sensors, n_sens = I[HAS_DRIVE] != 0, I[HAS_SENSORS] != 0, I[N_SENS]
@@ -186,6 +188,7 @@ def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep):
             ev = balance.observe(ev, t, x[0] * RAD_TO_DEG, x[1] * RAD_TO_DEG, x[2], x[3], tau, i_a, late_from,
                                  criterion)
             r += 1
+            written[0] = r
         if k < n_steps and k % n_plant == 0:
             if not math.isfinite(tau):
                 status = pk.NONFINITE
@@ -208,14 +211,15 @@ def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep):
                         for j in range(r, rows_end):
                             _record(trace, j, (j * n_out) * h, x, tau, tau_ref, 0.0, mode, at_b, at_p, i_a, v_a)
                     r = rows_end
+                    written[0] = r
                 break
     if status != pk.OK:
         result[0] = 0
         for j in range(1, N_RESULTS):
             result[j] = math.nan
-        return status, r
+        return status
     balance.verdict(ev, criterion, result)
-    return status, r
+    return status
 
 
 @kernel
@@ -223,9 +227,9 @@ def run_all(ints, reals, plant, controller, drive, drive_state, sensors, plans, 
             traces, keep):
     """``run_one`` for every trajectory, on the packed arrays (the compiled engine's entry)."""
     for i in range(ints.shape[0]):
-        status[i], rows[i] = run_one(ints[i], reals[i], plant[i], controller[i], drive[i], drive_state[i],
-                                     sensors[i], plans[ints[i, PLAN], :ints[i, PLAN_ROWS]], criterion, results[i],
-                                     traces[i if keep else 0], keep)
+        status[i] = run_one(ints[i], reals[i], plant[i], controller[i], drive[i], drive_state[i], sensors[i],
+                            plans[ints[i, PLAN], :ints[i, PLAN_ROWS]], criterion, results[i],
+                            traces[i if keep else 0], keep, rows[i:i + 1])
 
 
 #: The strategies the batch engine runs: every one.
@@ -275,9 +279,9 @@ def simulate_batch(setups: list[Setup], traces: bool = False, compiled: bool | N
         for i in range(n):
             trace = kept[i if traces else 0]
             try:
-                status[i], rows[i] = run_one(*batch.row(i), CRITERION, results[i], trace, traces)
+                status[i] = run_one(*batch.row(i), CRITERION, results[i], trace, traces, rows[i:i + 1])
             except ArithmeticError:     # Python's float division by zero: numba's build gives a non-finite number
-                status[i], rows[i] = pk.NONFINITE, 1 + np.count_nonzero(trace[1:, 0]) if traces else 0
+                status[i] = pk.NONFINITE
                 results[i, 0], results[i, 1:] = 0, math.nan
     table = np.zeros(n, dtype=[(f, "i4" if f == "balanced" else "f8") for f in RESULT_FIELDS] + [("status", "i4")])
     for j, f in enumerate(RESULT_FIELDS):

@@ -122,6 +122,12 @@ def test_a_run_the_model_stops_is_an_error_row_in_both_engines():
     assert math.isnan(scalar["peak_tau"]) and math.isnan(batch[0]["peak_tau"])
     scalar_ok = sweeps.run_point(scenario, [])
     assert batch[1] == pytest.approx(scalar_ok, nan_ok=True, rel=0, abs=0)
+    # the same kernels as Python raise ZeroDivisionError where numba's build gives a non-finite number
+    ran = [scenario.with_set(p).to_setup() for p in (point, [])]
+    for compiled in (True, False):
+        table, traces = simulate_batch(ran, traces=True, compiled=compiled)
+        assert list(table["status"]) == [2, 0] and list(table["balanced"]) == [0, batch[1]["balanced"]]
+        assert len(traces[0]) == 0 and math.isnan(table["peak_tau"][0]), "it stops at its first sample, unrecorded"
 
 
 def _perturbed(scenario, n, seed, spread=0.1):
