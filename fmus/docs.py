@@ -432,7 +432,10 @@ def render() -> str:
     specs = all_specs()
     for s in specs.values():
         out.append(f"| `{s.name}.fmu` | {_cell(s.description)} | {s.default_experiment['stepSize']:g} s |")
-    out.append("")
+    out += ["", "Each FMU carries the packages of its model and runs their kernels (`plant/kernels.py`, "
+            "`motor/kernels.py`, `controller/laws.py` and the sensors', the learned throw's and the tracker's) as "
+            "plain Python, without numba: the arithmetic the direct simulation and the batch engine compile, so an "
+            "FMU's numbers are theirs.", ""]
     for s in specs.values():
         out += [f"## {s.name}.fmu", "", _cell(s.description) + ".", ""]
         out += [f"{note}" for note in s.notes]

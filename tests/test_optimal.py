@@ -47,7 +47,7 @@ def test_the_problem_s_dynamics_are_the_plant_s(limit_model):
         n1, n2 = model.bias_forces(on_stop)
         ap_rest = (tau - n2) / m22 if limit_model == "contact" else model.accelerations(on_stop, tau)[1]
         assert float(rest(on_stop, i_a)[3]) == pytest.approx(ap_rest, rel=1e-12, abs=1e-9)
-        if limit_model == "contact":  # the stop's reaction, as plant.limits.contact_release computes it
+        if limit_model == "contact":  # the stop's reaction, as plant.kernels.release computes it
             assert float(pressing(on_stop, i_a)) == pytest.approx(m12 * ap_rest + n1, rel=1e-12, abs=1e-9)
 
 
