@@ -376,6 +376,23 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: the options that take a number or an A:B:N range, which may start with a minus sign
+RANGE_OPTIONS = ("--theta-b-deg", "--theta-p-deg", "--omega-b", "--omega-p")
+_NEGATIVE = re.compile(r"-(\d|\.\d|inf|nan)", re.IGNORECASE)
+
+
+def joined_ranges(argv: list[str]) -> list[str]:
+    """``argv`` with a negative value after a range option joined to it (``--theta-b-deg -1:1:21`` →
+    ``--theta-b-deg=-1:1:21``), which argparse would otherwise take for an option."""
+    out: list[str] = []
+    for token in argv:
+        if out and out[-1] in RANGE_OPTIONS and _NEGATIVE.match(token):
+            out[-1] = f"{out[-1]}={token}"
+        else:
+            out.append(token)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``acrobike ARGV``.
 
@@ -386,7 +403,7 @@ def main(argv: list[str] | None = None) -> int:
         141 when the reader of stdout went away.
     """
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(joined_ranges(sys.argv[1:] if argv is None else list(argv)))
     from fmpy.fmi1 import FMICallException
 
     from .interrupt import Interrupted

@@ -237,3 +237,13 @@ def test_optimize_writes_the_best_throw_of_the_thesis_drive(tmp_path):
     assert rows.dtype.names == ("time", "theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau", "i_a", "v_a")
     assert rows["theta_b_deg"][0] == pytest.approx(30.0) and np.abs(rows["i_a"]).max() <= 14.7 + 1e-5
     assert (tmp_path / "trajectory.png").stat().st_size > 10_000
+
+
+def test_a_negative_range_may_follow_its_option_as_a_separate_word():
+    from orchestrator.cli import build_parser, joined_ranges
+
+    argv = ["roa", "default", "--theta-b-deg", "-1:1:21", "--theta-p-deg", "-2.5", "--omega-b", "-.5:0.5:3",
+            "--set", "disturbance.magnitude=-3"]
+    args = build_parser().parse_args(joined_ranges(argv))
+    assert (args.theta_b_deg, args.theta_p_deg, args.omega_b) == ("-1:1:21", "-2.5", "-.5:0.5:3")
+    assert joined_ranges(["roa", "default", "--theta-b-deg", "--help"])[-1] == "--help", "an option stays an option"
