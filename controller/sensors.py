@@ -183,13 +183,12 @@ class Sensors:
         self.params = params if params is not None else SensorParams()
         p = self.params
         T, tf = p.sample_period, p.filter_time
-        #: a = e^(−T/T_f): Eq. 3.37's low-pass over one held sample (0 without a filter)
-        self.filter_coefficient = math.exp(-T / tf) if tf > 0.0 else 0.0
-        #: the kernels' constants (``measure``)
+        #: the kernels' constants (``measure``); a = e^(−T/T_f) is Eq. 3.37's low-pass over one held sample
+        #: (0 without a filter)
         self.constants = SensorConstants(
             p.sample_period, p.pot_resolution, p.pot_noise, p.imu_noise, p.imu_bias, p.imu_drift, p.gyro_noise,
-            float(RATE_ESTIMATORS[p.rate_estimator]), self.filter_coefficient, float(p.delay), float(p.seed),
-            float(p.passes_through))
+            float(RATE_ESTIMATORS[p.rate_estimator]), math.exp(-T / tf) if tf > 0.0 else 0.0, float(p.delay),
+            float(p.seed), float(p.passes_through))
         self.reset()
 
     def reset(self) -> None:

@@ -318,7 +318,8 @@ def sample(C, T, t, x):
 
 
 class LearnedThrow:
-    """The memory of the learned throw (``state``, the layout above) and its law (the kernels above).
+    """The memory of the learned throw (``state``, the layout above), which the Supervisor's ``strategy_law``
+    passes to the law (``sample``).
 
     Parameters
     ----------
@@ -336,13 +337,6 @@ class LearnedThrow:
     def reset(self) -> None:
         """Forget every throw and estimate: the next stop starts with throw_rate and the prior model."""
         reset(self.constants, self.state)
-
-    def sample(self, t: float, x) -> tuple[bool, float]:
-        """(whether the LQR balances now, the torque [N m]) at sample time t [s] for the state x
-        (θb, θp, θ̇b, θ̇p) [rad, rad/s]."""
-        balancing, tau = sample(self.constants, self.state, t, (float(x[0]), float(x[1]), float(x[2]),
-                                                                  float(x[3])))
-        return bool(balancing), float(tau)
 
     @property
     def phase(self) -> int:
@@ -363,11 +357,6 @@ class LearnedThrow:
     def K(self) -> tuple[float, ...]:
         """The balance gain now."""
         return tuple(self.state[K_GAIN:K_GAIN + 4].tolist())
-
-    def estimate(self) -> AcrobotConstants:
-        """π from the rows so far and the prior (least squares with a Gaussian prior)."""
-        return AcrobotConstants(*identify(prior(self.constants), self.constants.id_prior, self.constants.lqr_q,
-                                          self.constants.lqr_r, self.constants.sample_period, self.state)[1:7])
 
     # ----- state -------------------------------------------------------------------------------
     def get_state(self) -> tuple[float, ...]:

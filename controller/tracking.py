@@ -235,7 +235,8 @@ def track(C, memory, plan, t, x):
 
 
 class OptimalTracking:
-    """The memory of ``optimal_tracking`` and its plan; ``sample`` gives the torque at each sample (``track``).
+    """The memory of ``optimal_tracking`` and its plan, which the Supervisor's ``strategy_law`` passes to the law
+    (``track``).
 
     Parameters
     ----------
@@ -263,18 +264,6 @@ class OptimalTracking:
     def reset(self) -> None:
         """Before the first sample: tracking, the side and the start instant not yet known."""
         reset(self.memory)
-
-    @property
-    def phase(self) -> int:
-        """TRACK or BALANCE."""
-        return int(self.memory[PHASE])
-
-    def sample(self, t: float, x) -> tuple[bool, float]:
-        """(whether the LQR balances now, τ_ref [N m]) at sample time t [s] for the state x (θb, θp, θ̇b, θ̇p)
-        [rad, rad/s]."""
-        balancing, tau = track(self.constants, self.memory, self.plan, t,
-                               (float(x[0]), float(x[1]), float(x[2]), float(x[3])))
-        return bool(balancing), float(tau)
 
     def get_state(self) -> tuple[float, ...]:
         """Phase, side and start sample, as floats (the FMU state's model part)."""

@@ -138,7 +138,7 @@ def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep, written)
     mode, engaged, n_next = 0, False, 0
     r, status = 0, pk.OK
     ev = balance.start()
-    late_from = ((n_steps // n_out) * n_out) * h - criterion[2] - TIME_TOL   # the rows of the last window
+    late_from = balance.late_from(((n_steps // n_out) * n_out) * h, criterion)   # the rows of the last window
     x_sampled, steady_control = x, False
     sensed, ring = sk.initial_state(S), np.zeros((int(S.delay) + 1, 4))
     memory = np.zeros(throw.STATE_LENGTH if C.strategy == laws.LEARNED_THROW else

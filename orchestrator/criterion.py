@@ -72,6 +72,7 @@ def verdict(ev, criterion, result):
     result[6], result[7] = late_b, late_p
 
 
-def late_from(last_time: float) -> float:
+@kernel
+def late_from(last_time, criterion):
     """The first instant of the last window of a run whose last row is at ``last_time`` [s]."""
-    return last_time - BALANCE_WINDOW - TIME_TOL
+    return last_time - criterion[2] - TIME_TOL

@@ -89,7 +89,7 @@ def evaluate(rows: np.ndarray) -> dict[str, float]:
         angles [deg], the largest |θb| and |θp| over the last 0.5 s (late_*, deg, wrapped), error (0).
     """
     ev = criterion.start()
-    late_from = criterion.late_from(float(rows["time"][-1]))
+    late_from = criterion.late_from(float(rows["time"][-1]), CRITERION)
     columns = ("time", "theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau", "i_a")
     for row in zip(*(rows[c].tolist() for c in columns), strict=True):
         ev = criterion.observe(ev, *row, late_from, CRITERION)

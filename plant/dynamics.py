@@ -146,13 +146,11 @@ class Acrobot:
     # ----- energy, Eq. 3.2-3.4 and 4.1 ----------------------------------------------
     def kinetic_energy(self, x) -> float:
         """T = ½ θ̇ᵀ M(θ) θ̇, Eq. 3.4 (Eq. 3.3a when I_b = I_p = 0). [J]"""
-        m11, m12, m22 = self.mass_terms(x[1])
-        wb, wp = x[2], x[3]
-        return 0.5 * m11 * wb * wb + m12 * wb * wp + 0.5 * m22 * wp * wp
+        return kernels.kinetic_energy(self.constants, x)
 
     def potential_energy(self, x) -> float:
         """U, Eq. 3.3b. [J]"""
-        return self.constants.gb * math.cos(x[0]) + self.constants.gp * math.cos(x[0] + x[1])
+        return kernels.potential_energy(self.constants, x)
 
     def energy(self, x) -> float:
         """E = T + U, Eq. 4.1 (with θ̇b squared, see docs/errata.md). [J]"""

@@ -83,12 +83,23 @@ def accelerations(P, x, tau, tau_d):
 
 
 @kernel
-def energy(P, x):
-    """E = T + U, Eq. 3.2-3.4 and 4.1 (with θ̇b squared, docs/errata.md). [J]"""
+def kinetic_energy(P, x):
+    """T = ½ θ̇ᵀ M(θ) θ̇, Eq. 3.4 (Eq. 3.3a when I_b = I_p = 0). [J]"""
     m11, m12, m22 = mass_terms(P, x[1])
     wb, wp = x[2], x[3]
-    kinetic = 0.5 * m11 * wb * wb + m12 * wb * wp + 0.5 * m22 * wp * wp
-    return kinetic + (P.gb * math.cos(x[0]) + P.gp * math.cos(x[0] + x[1]))
+    return 0.5 * m11 * wb * wb + m12 * wb * wp + 0.5 * m22 * wp * wp
+
+
+@kernel
+def potential_energy(P, x):
+    """U, Eq. 3.3b. [J]"""
+    return P.gb * math.cos(x[0]) + P.gp * math.cos(x[0] + x[1])
+
+
+@kernel
+def energy(P, x):
+    """E = T + U, Eq. 3.2-3.4 and 4.1 (with θ̇b squared, docs/errata.md). [J]"""
+    return kinetic_energy(P, x) + potential_energy(P, x)
 
 
 @kernel
