@@ -53,39 +53,6 @@ class Acrobot:
         """(m11, m12, m22) of Eq. 3.11. [kg m²]"""
         return kernels.mass_terms(self.constants, theta_p)
 
-    def coriolis_matrix(self, theta_p: float, omega_b: float, omega_p: float) -> np.ndarray:
-        """Coriolis and centrifugal matrix C(θ, θ̇), Eq. 3.9b. [kg m²/s]
-
-        Parameters
-        ----------
-        theta_p : float
-            Pendulum angle [rad].
-        omega_b, omega_p : float
-            Rates [rad/s].
-
-        Returns
-        -------
-        ndarray, shape (2, 2)
-        """
-        hs = self.constants.h * math.sin(theta_p)
-        return np.array([[-2.0 * hs * omega_p, -hs * omega_p], [hs * omega_b, 0.0]])
-
-    def gravity_vector(self, theta_b: float, theta_p: float) -> np.ndarray:
-        """Gravity torques G(θ), Eq. 3.9c. [N m]
-
-        Parameters
-        ----------
-        theta_b, theta_p : float
-            Angles [rad].
-
-        Returns
-        -------
-        ndarray, shape (2,)
-        """
-        gb, gp = self.constants.gb, self.constants.gp
-        s_bp = math.sin(theta_b + theta_p)
-        return np.array([-gb * math.sin(theta_b) - gp * s_bp, -gp * s_bp])
-
     def gravity_jacobian(self, theta_b: float, theta_p: float) -> np.ndarray:
         """∂G/∂θ, Eq. 3.27c at θ = 0. [N m/rad]
 

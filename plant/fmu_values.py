@@ -1,7 +1,7 @@
 """The plant FMU's parameter values as the Python model takes them.
 
-BicycleAcrobot.fmu (``fmus.variables.plant_spec``) has the PlantParams fields and the ``EXTRA``
-parameters below. ``from_fmu_values`` is the one mapping from those values to the model, used by
+BicycleAcrobot.fmu (``fmus.variables.plant_spec``) has the PlantParams fields and the
+limit model, the RK4 sub-step, the initial state and the push below. ``from_fmu_values`` is the one mapping from those values to the model, used by
 the FMU and by the orchestrator's direct simulation alike.
 """
 
@@ -19,8 +19,6 @@ from .params import PlantParams
 INITIAL_STATE = ("theta_b0", "theta_p0", "omega_b0", "omega_p0")
 #: The push on the bicycle joint: FMU parameter -> Pulse field.
 PUSH = {"disturbance_magnitude": "magnitude", "disturbance_start": "start", "disturbance_duration": "duration"}
-#: The plant FMU's parameters that are not PlantParams fields.
-EXTRA = ("limit_model", "max_substep", *INITIAL_STATE, *PUSH)
 
 
 @dataclass(frozen=True)

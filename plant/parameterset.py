@@ -1,7 +1,7 @@
-"""What the parameter classes of the three blocks share: fields with unit, description, source and
+"""What the parameter classes of the blocks share: fields with unit, description, source and
 bounds, and building, changing and listing them.
 
-``PlantParams``, ``MotorParams`` and ``ControllerParams`` are frozen dataclasses that inherit from
+``PlantParams``, ``MotorParams``, ``ControllerParams`` and ``SensorParams`` are frozen dataclasses that inherit from
 ``ParameterSet`` and declare their fields with ``parameter``. The field metadata is the one
 declaration of each parameter: the FMUs' variables, docs/fmus.md and the command line's checks are
 generated from it.
@@ -65,7 +65,7 @@ def option_name(codes: Mapping[str, int], code: Any, what: str) -> str:
 
 
 class ParameterSet:
-    """from_dict, with_, as_dict and field_info for a frozen dataclass of ``parameter`` fields.
+    """from_dict, with_ and field_info for a frozen dataclass of ``parameter`` fields.
 
     ``KIND`` names the block in messages ("plant", "motor", "controller").
     """
@@ -91,10 +91,6 @@ class ParameterSet:
         """A copy with ``changes`` applied, checked as the constructor checks; ValueError for an unknown name."""
         self.check_names(changes)
         return replace(self, **changes)
-
-    def as_dict(self) -> dict[str, Any]:
-        """The fields as a dict (the inverse of ``from_dict``)."""
-        return {f.name: getattr(self, f.name) for f in fields(self)}
 
     @classmethod
     def field_info(cls) -> list[tuple[str, Any, str, str, str, float | None, float | None]]:
