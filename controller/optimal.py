@@ -395,76 +395,9 @@ def solve(problem: SwingupProblem, guesses: int = 3, seed: int = 0, max_iter: in
         The solved guess with the best objective; if none solved, the one with the smallest
         constraint violation, ``feasible`` False.
     """
-    import casadi as ca
-
     model = Acrobot(problem.plant)
     flight, rest, pressing, torque, landing_gain = _phase_functions(problem, model)
-    p = problem.plant
-    lim_b, lim_p = p.theta_b_lim, p.theta_p_lim
-    sides = problem.rest_sides()
-    n = problem.nodes
-    d = problem.drive
-
-    opti = ca.Opti()
-    X, U, T = [], [], []
-    objective = 0.0
-    energy = 0.0
-    for k, phase in enumerate(problem.phases):
-        Xk = opti.variable(4, n + 1)
-        Uk = opti.variable(1, n)
-        Tk = opti.variable()
-        X.append(Xk)
-        U.append(Uk)
-        T.append(Tk)
-        opti.subject_to(opti.bounded(problem.phase_duration[0], Tk, problem.phase_duration[1]))
-        h = Tk / n
-        f = flight if phase == "flight" else rest
-        side = sides[k]
-        for j in range(n):
-            x_next = _rk4(f, Xk[:, j], Uk[j], h / problem.substeps, problem.substeps)
-            opti.subject_to(Xk[:, j + 1] == x_next)
-        bound_p = lim_p - (problem.theta_p_margin if phase == "flight" else 0.0)
-        opti.subject_to(opti.bounded(-bound_p, Xk[1, :], bound_p))
-        if phase == "flight":
-            opti.subject_to(opti.bounded(-lim_b, Xk[0, :], lim_b))
-        else:
-            opti.subject_to(Xk[0, 0] == side * lim_b)
-            opti.subject_to(Xk[2, 0] == 0.0)
-            for j in range(n + 1):
-                opti.subject_to(side * pressing(Xk[:, j], Uk[min(j, n - 1)]) <= 0.0)
-        if d is None:
-            opti.subject_to(opti.bounded(-problem.tau_max, Uk, problem.tau_max))
-        else:
-            if d.current_limit:
-                opti.subject_to(opti.bounded(-d.I_max, Uk, d.I_max))
-            kv = d.torque_constant
-            opti.subject_to(opti.bounded(-d.V_batt, d.R_a * Uk + kv * Xk[3, :-1], d.V_batt))
-            opti.subject_to(opti.bounded(-d.V_batt, d.R_a * Uk + kv * Xk[3, 1:], d.V_batt))
-            v_mid = d.R_a * Uk + kv * 0.5 * (Xk[3, :-1] + Xk[3, 1:])
-            energy = energy + h * ca.sum2(v_mid * Uk)
-        if problem.smoothing > 0.0 and n > 1:
-            objective = objective + problem.smoothing * ca.sumsqr(Uk[1:] - Uk[:-1])
-    # links between the phases
-    opti.subject_to(X[0][:, 0] == ca.DM([problem.theta_b0, problem.theta_p0, 0.0, 0.0]))
-    for k in range(1, len(problem.phases)):
-        prev, cur = X[k - 1][:, -1], X[k][:, 0]
-        if problem.phases[k] == "flight":
-            opti.subject_to(cur == prev)
-        else:  # a landing on the stop of phase k
-            side = sides[k]
-            opti.subject_to(prev[0] == side * lim_b)
-            opti.subject_to(side * prev[2] >= 0.0)
-            opti.subject_to(cur[1] == prev[1])
-            opti.subject_to(cur[3] == prev[3] + landing_gain(prev) * prev[2])
-    total = sum(T)
-    opti.subject_to(total <= problem.max_duration)
-    end = X[-1][:, -1]
-    if problem.goal == "upright":
-        opti.subject_to(end == 0.0)
-        objective = objective + (total if problem.objective == "time" else energy)
-    else:
-        objective = objective + problem.side * end[0]
-    opti.minimize(objective)
+    opti, X, U, T, objective = _transcribe(problem, flight, rest, pressing, landing_gain)
     opts = {"expand": True, "print_time": False,
             "ipopt": {"max_iter": max_iter, "print_level": 5 if verbose else 0, "sb": "yes", "tol": 1e-8,
                       "constr_viol_tol": 1e-6, "acceptable_tol": 1e-6}}
@@ -500,6 +433,106 @@ def solve(problem: SwingupProblem, guesses: int = 3, seed: int = 0, max_iter: in
             best_key, best = key, (status, solved, xs, us, ts, obj)
     status, solved, xs, us, ts, obj = best
     return _assemble(problem, model, torque, status, solved, xs, us, ts, obj, time.perf_counter() - start, records)
+
+
+def _transcribe(problem: SwingupProblem, flight, rest, pressing, landing_gain):
+    """The multiple-shooting NLP: per phase the states X (4 × nodes+1), the currents or torques U (1 × nodes)
+    and the duration T, their dynamics, bounds and drive limits, the links between the phases and the goal.
+
+    Returns
+    -------
+    tuple
+        (opti, X, U, T, objective): the ``casadi.Opti`` problem, the per-phase variables and the objective.
+    """
+    import casadi as ca
+
+    n = problem.nodes
+    opti = ca.Opti()
+    X, U, T = [], [], []
+    objective = 0.0
+    energy = 0.0
+    sides = problem.rest_sides()
+    for k, phase in enumerate(problem.phases):
+        Xk, Uk, Tk = opti.variable(4, n + 1), opti.variable(1, n), opti.variable()
+        X.append(Xk)
+        U.append(Uk)
+        T.append(Tk)
+        opti.subject_to(opti.bounded(problem.phase_duration[0], Tk, problem.phase_duration[1]))
+        h = Tk / n
+        f = flight if phase == "flight" else rest
+        for j in range(n):
+            x_next = _rk4(f, Xk[:, j], Uk[j], h / problem.substeps, problem.substeps)
+            opti.subject_to(Xk[:, j + 1] == x_next)
+        _phase_bounds(opti, problem, phase, sides[k], Xk, Uk, pressing)
+        energy = energy + _drive_limits(opti, problem, Xk, Uk, h)
+        if problem.smoothing > 0.0 and n > 1:
+            objective = objective + problem.smoothing * ca.sumsqr(Uk[1:] - Uk[:-1])
+    _link_phases(opti, problem, X, landing_gain)
+    total = sum(T)
+    opti.subject_to(total <= problem.max_duration)
+    end = X[-1][:, -1]
+    if problem.goal == "upright":
+        opti.subject_to(end == 0.0)
+        objective = objective + (total if problem.objective == "time" else energy)
+    else:
+        objective = objective + problem.side * end[0]
+    opti.minimize(objective)
+    return opti, X, U, T, objective
+
+
+def _phase_bounds(opti, problem: SwingupProblem, phase: str, side: int, Xk, Uk, pressing) -> None:
+    """The angle limits of one phase: a flight stays within both links' limits (the pendulum's less its
+    margin); a rest starts at rest on its stop (``side`` ±1) and keeps pressing on it."""
+    p = problem.plant
+    bound_p = p.theta_p_lim - (problem.theta_p_margin if phase == "flight" else 0.0)
+    opti.subject_to(opti.bounded(-bound_p, Xk[1, :], bound_p))
+    if phase == "flight":
+        opti.subject_to(opti.bounded(-p.theta_b_lim, Xk[0, :], p.theta_b_lim))
+        return
+    opti.subject_to(Xk[0, 0] == side * p.theta_b_lim)
+    opti.subject_to(Xk[2, 0] == 0.0)
+    n = problem.nodes
+    for j in range(n + 1):
+        opti.subject_to(side * pressing(Xk[:, j], Uk[min(j, n - 1)]) <= 0.0)
+
+
+def _drive_limits(opti, problem: SwingupProblem, Xk, Uk, h):
+    """The actuator's limits on one phase: |τ| ≤ tau_max without a drive; with one, |i_a| ≤ I_max (when
+    current-limited) and the armature voltage R_a i_a + k ω_p within ±V_batt at both ends of each interval.
+    Returns the phase's electrical energy ∫ v i dt (midpoint rule) [J], 0 without a drive."""
+    import casadi as ca
+
+    d = problem.drive
+    if d is None:
+        opti.subject_to(opti.bounded(-problem.tau_max, Uk, problem.tau_max))
+        return 0.0
+    if d.current_limit:
+        opti.subject_to(opti.bounded(-d.I_max, Uk, d.I_max))
+    kv = d.torque_constant
+    opti.subject_to(opti.bounded(-d.V_batt, d.R_a * Uk + kv * Xk[3, :-1], d.V_batt))
+    opti.subject_to(opti.bounded(-d.V_batt, d.R_a * Uk + kv * Xk[3, 1:], d.V_batt))
+    v_mid = d.R_a * Uk + kv * 0.5 * (Xk[3, :-1] + Xk[3, 1:])
+    return h * ca.sum2(v_mid * Uk)
+
+
+def _link_phases(opti, problem: SwingupProblem, X, landing_gain) -> None:
+    """The start at rest, and the links between phases: a flight continues the state; a landing on the stop
+    of the next rest arrives moving into it and keeps the pendulum's angle, its rate changed by the impact."""
+    import casadi as ca
+
+    opti.subject_to(X[0][:, 0] == ca.DM([problem.theta_b0, problem.theta_p0, 0.0, 0.0]))
+    sides = problem.rest_sides()
+    lim_b = problem.plant.theta_b_lim
+    for k in range(1, len(problem.phases)):
+        prev, cur = X[k - 1][:, -1], X[k][:, 0]
+        if problem.phases[k] == "flight":
+            opti.subject_to(cur == prev)
+        else:
+            side = sides[k]
+            opti.subject_to(prev[0] == side * lim_b)
+            opti.subject_to(side * prev[2] >= 0.0)
+            opti.subject_to(cur[1] == prev[1])
+            opti.subject_to(cur[3] == prev[3] + landing_gain(prev) * prev[2])
 
 
 def _violation(opti, debug) -> float:
