@@ -1,8 +1,8 @@
 """The plant FMU's parameter values as the Python model takes them.
 
-BicycleAcrobot.fmu (``fmus.variables.plant_spec``) has the PlantParams fields and the
-limit model, the RK4 sub-step, the initial state and the push below. ``from_fmu_values`` is the one mapping from those values to the model, used by
-the FMU and by the orchestrator's direct simulation alike.
+BicycleAcrobot.fmu (``fmus.variables.plant_spec``) has the PlantParams fields and the limit model, the
+RK4 sub-step, the initial state and the push below. ``from_fmu_values`` is the one mapping from those
+values to the model, used by the FMU and by the orchestrator's direct simulation alike.
 """
 
 from __future__ import annotations

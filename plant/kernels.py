@@ -278,35 +278,7 @@ def hermite_crossing(p0, d0, p1, d1, level, side):
     b = -3.0 * p0 - 2.0 * d0 + 3.0 * p1 - d1
     c = d0
     d = p0 - level
-    # critical points in (0, 1): the real roots of 3a·t² + 2b·t + c (the stable quadratic formula)
-    r1 = r2 = math.nan
-    if a != 0.0:
-        disc = b * b - 3.0 * a * c
-        if disc >= 0.0:
-            q = -(b + math.copysign(math.sqrt(disc), b))
-            if q != 0.0:
-                r1, r2 = q / (3.0 * a), c / q
-            else:
-                r1 = 0.0
-    elif b != 0.0:
-        r1 = -c / (2.0 * b)
-    if not 0.0 < r1 < 1.0:
-        r1 = math.nan
-    if not 0.0 < r2 < 1.0:
-        r2 = math.nan
-    if math.isnan(r1):
-        r1, r2 = r2, math.nan
-    if not math.isnan(r2) and r2 < r1:
-        r1, r2 = r2, r1
-    if math.isnan(r1):
-        points = (0.0, 1.0, 1.0, 1.0)
-        n = 2
-    elif math.isnan(r2):
-        points = (0.0, r1, 1.0, 1.0)
-        n = 3
-    else:
-        points = (0.0, r1, r2, 1.0)
-        n = 4
+    points, n = _monotonic_pieces(a, b, c)
     values = (_g(a, b, c, d, side, points[0]), _g(a, b, c, d, side, points[1]), _g(a, b, c, d, side, points[2]),
               _g(a, b, c, d, side, points[3]))
     if values[0] > 0.0:
@@ -331,7 +303,44 @@ def hermite_crossing(p0, d0, p1, d1, level, side):
             break
     if out < 0:
         return math.nan
-    lo, hi = points[out - 1], points[out]
+    return _bisect(a, b, c, d, side, points[out - 1], points[out])
+
+
+@kernel
+def _monotonic_pieces(a, b, c):
+    """The ordered points {0, critical points in (0, 1), 1} of the cubic a·t³ + b·t² + c·t + d, between which
+    it is monotonic: the real roots of 3a·t² + 2b·t + c (the stable quadratic formula). Returns the points,
+    padded with 1.0 to four, and how many there are (2 to 4)."""
+    r1 = r2 = math.nan
+    if a != 0.0:
+        disc = b * b - 3.0 * a * c
+        if disc >= 0.0:
+            q = -(b + math.copysign(math.sqrt(disc), b))
+            if q != 0.0:
+                r1, r2 = q / (3.0 * a), c / q
+            else:
+                r1 = 0.0
+    elif b != 0.0:
+        r1 = -c / (2.0 * b)
+    if not 0.0 < r1 < 1.0:
+        r1 = math.nan
+    if not 0.0 < r2 < 1.0:
+        r2 = math.nan
+    if math.isnan(r1):
+        r1, r2 = r2, math.nan
+    if not math.isnan(r2) and r2 < r1:
+        r1, r2 = r2, r1
+    if math.isnan(r1):
+        return (0.0, 1.0, 1.0, 1.0), 2
+    if math.isnan(r2):
+        return (0.0, r1, 1.0, 1.0), 3
+    return (0.0, r1, r2, 1.0), 4
+
+
+@kernel
+def _bisect(a, b, c, d, side, lo, hi):
+    """The crossing of g = side·(p − level) in [lo, hi], where g < 0 at lo and g ≥ 0 at hi: 60 bisections,
+    the upper end returned."""
     for _ in range(60):
         mid = 0.5 * (lo + hi)
         if _g(a, b, c, d, side, mid) >= 0.0:
