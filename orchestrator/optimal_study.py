@@ -289,8 +289,15 @@ def ship(R: float, V_batt: float, I_max: float, margin: float, path: Path = TRAJ
     sol = solve(problem, guesses=3)
     if not sol.feasible:
         raise ValueError(f"no swing-up at {margin:g} of {V_batt:g} V, {I_max:g} A, {R:g}:1: {sol.status}")
+    path.write_text(_trajectory_module(sol, R, V_batt, I_max, margin))
+    return sol.summary()
+
+
+def _trajectory_module(sol, R: float, V_batt: float, I_max: float, margin: float) -> str:
+    """The text of controller/optimal_trajectory.py for the solved plan ``sol`` of the drive (R, V_batt, I_max)
+    planned at ``margin`` of its limits."""
     plan = sol.trajectory()
-    text = f'''"""The swing-up that strategy optimal_tracking flies (controller.tracking): generated, do not edit.
+    return f'''"""The swing-up that strategy optimal_tracking flies (controller.tracking): generated, do not edit.
 
 Written by ``python -m orchestrator.optimal_study --ship {R:g} {V_batt:g} {I_max:g} {margin:g}``: the
 minimum-time single throw of controller.optimal from (30°, 110°) at rest to upright at rest for
@@ -321,8 +328,6 @@ REST = (
 {_numbers(plan.rest, per_line=12)}
 )
 '''
-    path.write_text(text)
-    return sol.summary()
 
 
 
