@@ -79,21 +79,26 @@ def _cmd_run(args) -> int:
     from .interrupt import StopOnSigint
     from .provenance import describe, write_sidecar
 
-    if not args.direct:
+    direct = _direct(args)
+    if not direct:
         _require_fmus(_fmu_dir(args))
     update, close = _progress_bar((sys.stderr.isatty() or args.progress) and not args.quiet)
     with StopOnSigint() as stop:
         try:
-            ssp = None if args.direct else Path(args.out) / f"{stem}.ssp"
-            rows = simulate(scenario, direct=args.direct, fmu_dir=_fmu_dir(args), progress=update, stop=stop,
-                            ssp=ssp)
+            ssp = None if direct else Path(args.out) / f"{stem}.ssp"
+            rows = simulate(scenario, direct=direct, fmu_dir=_fmu_dir(args), progress=update, stop=stop,
+                            ssp=ssp, controller=args.controller)
         finally:
             close()
         out = Path(args.out)
         with_motor = "motor" in scenario.instances
         csv = write_csv(out / f"{stem}.csv", rows, with_motor=with_motor)
-        sidecar = write_sidecar(out / f"{stem}.json", describe(scenario, args.set or [], args.direct,
-                                                                None if args.direct else _fmu_dir(args)))
+        described = describe(scenario, args.set or [], direct, None if direct else _fmu_dir(args))
+        if args.controller is not None:
+            from .external import describe_controller
+
+            described["controller"] = describe_controller(args.controller)
+        sidecar = write_sidecar(out / f"{stem}.json", described)
     print(summarize(rows, with_motor))
     system = "" if ssp is None else f", system: {ssp.name}"
     if ssp is not None and ssp.is_file():  # kept only when the run went to its end
@@ -110,6 +115,19 @@ def _cmd_run(args) -> int:
         movie = animate(rows, out / f"{stem}{default_suffix()}", scenario.to_setup().plant, scenario.name)
         print(f"animation: {movie}")
     return 0
+
+
+def _direct(args) -> bool:
+    """Whether a run goes in-process: ``--direct``, or a Python controller (which runs only there); a controller
+    FMU runs through the master (UsageError with ``--direct``)."""
+    controller = getattr(args, "controller", None)
+    if controller is None:
+        return args.direct
+    if controller.endswith(".fmu"):
+        if args.direct:
+            raise UsageError("a controller FMU runs through the master, with the other FMUs: leave out --direct")
+        return False
+    return True
 
 
 def _cmd_animate(args) -> int:
@@ -188,7 +206,8 @@ def _cmd_roa(args) -> int:
     axes = [sweeps.parse_range(text, option) for text, option in (
         (args.theta_b_deg, "--theta-b-deg"), (args.theta_p_deg, "--theta-p-deg"), (args.omega_b, "--omega-b"),
         (args.omega_p, "--omega-p"))]
-    table = sweeps.roa_map(scenario, *axes, scheduler=args.scheduler, workers=args.workers, engine=args.engine)
+    table = sweeps.roa_map(scenario, *axes, scheduler=args.scheduler, workers=args.workers, engine=args.engine,
+                           controller=args.controller)
     out = Path(args.out)
     motor = "motor" in scenario.instances
     sweeps.write_table(out / "roa.csv", table,
@@ -208,13 +227,24 @@ def _cmd_sweep(args) -> int:
     if args.monte_carlo is not None and args.monte_carlo < 1:
         raise UsageError(f"--monte-carlo must be at least 1, got {args.monte_carlo}")
     table = sweeps.sweep(scenario, vary, args.monte_carlo or 0, spread, args.seed, scheduler=args.scheduler,
-                         workers=args.workers, engine=args.engine)
+                         workers=args.workers, engine=args.engine, controller=args.controller)
     out = Path(args.out)
     motor = "motor" in scenario.instances
     sweeps.write_table(out / "sweep.csv", table, drop=lambda n: n == "peak_i_a" and not motor)
     png = sweeps.plot_sweep(table, list(vary), out / "sweep.png", scenario.name)
     print(sweeps.summary_line(table))
     print(f"table: {out / 'sweep.csv'}" + (f", plot: {png}" if png else ""))
+    return 0
+
+
+def _cmd_export_controller(args) -> int:
+    from .direct import Setup
+    from .external import controller_parameters, export_controller
+    from .scenario import load_scenario
+
+    setup = load_scenario(args.scenario).to_setup() if args.scenario else Setup()
+    fmu = export_controller(args.controller, Path(args.out), args.step, controller_parameters(setup))
+    print(f"FMU: {fmu}")
     return 0
 
 
@@ -268,6 +298,11 @@ def _cmd_report(args) -> int:
     return 0
 
 
+CONTROLLER_HELP = ("a controller of your own in place of the Supervisor: FILE.fmu (FMI 2.0 co-simulation; inputs "
+                   "theta_b, theta_p, omega_b, omega_p, output tau_ref), or FILE.py:Class / module:Class (a Python "
+                   "controller, run in-process); docs/controllers.md")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``acrobike`` argument parser with its sub-commands."""
     parser = argparse.ArgumentParser(prog="acrobike", description=__doc__)
@@ -291,6 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
                                  "each other")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--progress", action="store_true", help="a progress bar also when stderr is not a terminal")
+    p.add_argument("--controller", metavar="FILE.fmu|FILE.py:CLASS", help=CONTROLLER_HELP)
     p.set_defaults(func=_cmd_run)
     p = sub.add_parser("plot", help="plot a CSV trace written by `run`, or another FMI tool's result CSV with the "
                                     "FMUs' variable names (angles in rad)")
@@ -336,9 +372,20 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--set", action="append", metavar="NAME=VALUE",
                        help="instance.name=value applied to the scenario first, as for run (also "
                             "disturbance.magnitude, .start, .duration)")
+        p.add_argument("--controller", metavar="FILE.fmu|FILE.py:CLASS", help=CONTROLLER_HELP + "; a run per task")
         p.add_argument("--engine", choices=("batch", "scalar"), default="batch",
                        help="batch: the models' kernels compiled, many runs per task (default); scalar: the "
                             "blocks as objects (the classes the FMUs run), one at a time; the same numbers")
+    p = sub.add_parser("export-controller", help="wrap a Python controller (FILE.py:Class) into an FMI 2.0 "
+                                                 "co-simulation FMU (pythonfmu)",
+                       description="The FMU has the loop's inputs and outputs; its parameters are what reset(params) "
+                                   "is given, their start values from --scenario; docs/controllers.md.")
+    p.add_argument("controller", metavar="FILE.py:CLASS")
+    p.add_argument("--out", default="results", help="output folder (default: results)")
+    p.add_argument("--step", type=float, default=1e-3, help="its communication step, s (default 0.001)")
+    p.add_argument("--scenario", help="the scenario whose plant model gives the parameters' start values "
+                                      "(default: Table 2.1's plant)")
+    p.set_defaults(func=_cmd_export_controller)
     p = sub.add_parser("optimize", help="solve the swing-up from the scenario's start as an optimal-control "
                                         "problem on its drive (CasADi, IPOPT) and re-simulate the plan",
                        description="Writes DIR/optimize.json, DIR/trajectory.csv and DIR/trajectory.png; "

@@ -267,6 +267,7 @@ def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> 
     h_plant, h_motor, h_ctrl = n_plant * h, n_motor * h, n_ctrl * h
     sensors, n_sens = blocks.sensors, blocks.n_sens
     seen = plant.x  # what the controller sees: the state, or the sensors' outputs
+    drive_values = getattr(ctrl, "drive_values", None)
 
     rows = np.zeros(n_steps // n_out + 1, dtype=RECORD_DTYPE)
     tau = tau_ref = 0.0
@@ -288,6 +289,8 @@ def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> 
             elif k % n_motor == 0:
                 drive.step(h_motor, tau_ref, x[3])
                 tau, i_a, v_a = drive.tau, drive.i_a, drive.v_a
+                if drive_values is not None:   # what a user's controller may measure of the drive
+                    drive_values["i_a"], drive_values["tau"] = i_a, tau
         tau_d = disturbance(t)
         if k % n_out == 0:
             if stop is not None and stop():

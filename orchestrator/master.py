@@ -14,6 +14,7 @@ the step, read where the system file's org.acrobike.record annotation names them
 
 from __future__ import annotations
 
+import math
 import shutil
 import tempfile
 import zipfile
@@ -85,11 +86,15 @@ class _Instance:
 
     def do_step(self, t: float) -> None:
         """Set the inputs from their sources' last outputs, step over [t, t + step], read the
-        outputs other instances need."""
+        outputs other instances need; CoSimulationError for one that is not a finite number."""
         if self._set_inputs is not None:
             self._set_inputs([source.out[output] for _, source, output in self.inputs])
         self._step(t)
         self.read_needed()
+        for name in self.needed:
+            if not math.isfinite(self.out[name]):
+                raise CoSimulationError(f"{self.name}: output {name} is {self.out[name]} after the step from "
+                                        f"t = {t:.6g} s")
 
 
 def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3, progress=None,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import shutil
 import tempfile
 from pathlib import Path
@@ -17,7 +18,7 @@ from .ssp import make_ssp
 
 
 def simulate(scenario: Scenario, direct: bool = False, fmu_dir: Path = DEFAULT_FMU_DIR, progress=None,
-             stop=None, ssp: Path | None = None) -> np.ndarray:
+             stop=None, ssp: Path | None = None, controller=None) -> np.ndarray:
     """Run a scenario, in-process or through the FMUs and the master.
 
     Parameters
@@ -38,6 +39,11 @@ def simulate(scenario: Scenario, direct: bool = False, fmu_dir: Path = DEFAULT_F
         Through the FMUs: where to keep the run's system (.ssp: the SSD with the scenario's
         ParameterBindings and step sizes, and its FMUs), which libcosim also runs; written only
         when the run goes to its end. None: a temporary file.
+    controller : str, Path or class, optional
+        A controller of the user's in place of the Supervisor (orchestrator.external): an FMI 2.0
+        co-simulation FMU (a path ending in .fmu), which runs through the master in a watched child process
+        (``isolated.co_simulate_isolated``), whatever ``direct`` says; or a Python controller (a class with
+        ``reset`` and ``step``, or ``"FILE.py:Class"``), which runs in-process on the direct loop.
 
     Returns
     -------
@@ -46,6 +52,8 @@ def simulate(scenario: Scenario, direct: bool = False, fmu_dir: Path = DEFAULT_F
         theta_p_deg [deg], omega_b, omega_p [rad/s], tau, tau_ref, tau_d [N m], mode, the limit flags,
         i_a [A] and v_a [V].
     """
+    if controller is not None:
+        return _simulate_with(scenario, controller, fmu_dir, progress, stop, ssp)
     if direct:
         return simulate_direct(scenario.to_setup(), progress, stop)
     with tempfile.TemporaryDirectory(prefix="acrobike-") as tmp:
@@ -55,3 +63,34 @@ def simulate(scenario: Scenario, direct: bool = False, fmu_dir: Path = DEFAULT_F
             Path(ssp).parent.mkdir(parents=True, exist_ok=True)
             shutil.move(system, ssp)
         return rows
+
+
+def controller_scenario(scenario: Scenario, fmu) -> Scenario:
+    """The scenario with the controller FMU's own communication step (its DefaultExperiment stepSize), unless
+    the scenario's was set (``rates.controller`` in ``with_set``)."""
+    if fmu.step is None or "controller" in scenario.rates_set:
+        return scenario
+    return scenario.with_set([f"rates.controller={fmu.step!r}"])
+
+
+def _simulate_with(scenario: Scenario, controller, fmu_dir, progress, stop, ssp) -> np.ndarray:
+    from .external import PythonControllerBlock, check_controller_fmu, controller_parameters, python_controller
+    from .isolated import co_simulate_isolated
+
+    with_drive = "motor" in scenario.instances
+    if isinstance(controller, (str, Path)) and str(controller).endswith(".fmu"):
+        fmu = check_controller_fmu(controller, with_drive)
+        scenario = controller_scenario(scenario, fmu)
+        with tempfile.TemporaryDirectory(prefix="acrobike-") as tmp:
+            system = make_ssp(scenario, fmu_dir, Path(tmp) / f"{scenario.name}.ssp", controller=fmu)
+            rows = co_simulate_isolated(system, scenario.stop_time, scenario.rates.output, progress, stop)
+            if ssp is not None:
+                Path(ssp).parent.mkdir(parents=True, exist_ok=True)
+                shutil.move(system, ssp)
+            return rows
+    from .direct import build, run_blocks
+
+    setup = scenario.to_setup()
+    blocks = build(setup)
+    block = PythonControllerBlock(python_controller(controller), controller_parameters(setup), with_drive)
+    return run_blocks(dataclasses.replace(blocks, controller=block), setup.disturbance, progress, stop)

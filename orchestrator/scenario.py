@@ -13,8 +13,9 @@ where the thesis's differs) and ``[regression.numbers]``, the figure's numbers
 from __future__ import annotations
 
 import copy
+import math
 import tomllib
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
@@ -75,6 +76,8 @@ class Scenario:
     params: dict[str, dict[str, Any]]
     disturbance: Pulse = field(default_factory=Pulse)
     regression: dict[str, Any] = field(default_factory=dict)
+    #: The rates that ``with_set`` set (``rates.controller=…``): they stand over a controller FMU's own step.
+    rates_set: frozenset = frozenset()
 
     @property
     def instances(self) -> tuple[str, ...]:
@@ -111,6 +114,9 @@ class Scenario:
             key, raw = text.split("=", 1)
             instance, name = key.split(".", 1)
             value = parse_value(raw, text)
+            if instance == "rates":
+                new.rates, new.rates_set = _with_rate(new.rates, name, value, text), new.rates_set | {name}
+                continue
             if instance == "disturbance":
                 if isinstance(value, bool) or not isinstance(value, (int, float)):
                     raise ValueError(f"--set {text!r}: the disturbance takes a number")
@@ -161,6 +167,17 @@ class Scenario:
         return Setup(plant=plant, limit_model=limit_model, controller=controller, controller_model=model,
                      motor=motor, sensors=sensors, x0=x0, disturbance=self.disturbance, rates=self.rates,
                      stop_time=self.stop_time, max_substep=max_substep)
+
+
+def _with_rate(rates: Rates, name: str, value, text: str) -> Rates:
+    """``rates`` with one communication step (or the output interval) changed [s]; ValueError for an unknown name
+    or a value that is not a positive number."""
+    known = [f.name for f in fields(Rates)]
+    if name not in known:
+        raise ValueError(f"--set {text!r}: unknown rate {name!r}; known: {', '.join(known)} (s)")
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 < value < math.inf:
+        raise ValueError(f"--set {text!r}: a rate is a positive number of seconds")
+    return replace(rates, **{name: float(value)})
 
 
 def disturbance_field(name: str) -> str:

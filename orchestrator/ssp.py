@@ -62,7 +62,7 @@ def _value(kind: str, value) -> str:
     return xml_double(value)
 
 
-def make_ssp(scenario, fmu_dir: Path, out: Path) -> Path:
+def make_ssp(scenario, fmu_dir: Path, out: Path, controller=None) -> Path:
     """Write the .ssp of a scenario: its system's template, parameters, steps and FMUs.
 
     Parameters
@@ -75,6 +75,8 @@ def make_ssp(scenario, fmu_dir: Path, out: Path) -> Path:
     out : Path
         The file to write; beside it, ``omsimulator_script_path(out)``, the script that runs the same
         system in OMSimulator (whose SSP import does not take this file).
+    controller : orchestrator.external.ControllerFmu, optional
+        A user's controller FMU in place of the Supervisor (``use_controller_fmu``): the file carries it.
 
     Returns
     -------
@@ -84,20 +86,22 @@ def make_ssp(scenario, fmu_dir: Path, out: Path) -> Path:
     tree = etree.parse(str(SYSTEM_DIR / f"{scenario.system}.ssd"))
     root = tree.getroot()
     rates = scenario.rates
+    sources = {}
+    if controller is not None:
+        from .external import controller_parameters
+
+        use_controller_fmu(root, controller)
+        sources[_component(root, "controller").get("source")] = Path(controller.path)
+        user_values = controller_parameters(scenario.to_setup())
     for comp in root.iterfind(".//ssd:Component", NS):
         name = comp.get("name")
         comp.find(".//osp:StepSizeHint", NS).set("value", repr(getattr(rates, name)))
-        bindings = etree.Element(f"{{{NS['ssd']}}}ParameterBindings")
-        binding = etree.SubElement(bindings, f"{{{NS['ssd']}}}ParameterBinding")
-        values = etree.SubElement(binding, f"{{{NS['ssd']}}}ParameterValues")
-        pset = etree.SubElement(values, _ssv("ParameterSet"), version="1.0", name=f"{scenario.name}.{name}")
-        params = etree.SubElement(pset, _ssv("Parameters"))
-        declared = parameters(name)
-        for pname, pvalue in scenario.fmu_parameters(name).items():
-            kind = declared[pname]["type"]
-            p = etree.SubElement(params, _ssv("Parameter"), name=pname)
-            etree.SubElement(p, _ssv(kind), value=_value(kind, pvalue))
-        comp.insert(list(comp).index(comp.find("ssd:Annotations", NS)), bindings)
+        if controller is not None and name == "controller":
+            values = {p: ("Real", user_values[p]) for p in controller.parameters}
+        else:
+            declared = parameters(name)
+            values = {p: (declared[p]["type"], v) for p, v in scenario.fmu_parameters(name).items()}
+        _bind(comp, f"{scenario.name}.{name}", values)
     experiment = root.find("ssd:DefaultExperiment", NS)
     experiment.set("stopTime", repr(scenario.stop_time))
     experiment.find(".//osp:FixedStepAlgorithm", NS).set("baseStepSize", repr(rates.base))
@@ -106,12 +110,63 @@ def make_ssp(scenario, fmu_dir: Path, out: Path) -> Path:
     with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as zf:
         zf.writestr("SystemStructure.ssd", etree.tostring(root, xml_declaration=True, encoding="UTF-8"))
         for comp in root.iterfind(".//ssd:Component", NS):
-            fmu = Path(fmu_dir) / Path(comp.get("source")).name
+            fmu = sources.get(comp.get("source"), Path(fmu_dir) / Path(comp.get("source")).name)
             if not fmu.is_file():
                 raise ValueError(f"missing FMU {fmu}; run `acrobike build-fmus`")
             zf.write(fmu, comp.get("source"))
     write_omsimulator_script(out)
     return out
+
+
+def _component(root, name: str):
+    return root.find(f".//ssd:Component[@name='{name}']", NS)
+
+
+def _bind(comp, set_name: str, values: dict) -> None:
+    """Give the component a ParameterBindings element of ``values`` (name -> (FMI type, value))."""
+    bindings = etree.Element(f"{{{NS['ssd']}}}ParameterBindings")
+    binding = etree.SubElement(bindings, f"{{{NS['ssd']}}}ParameterBinding")
+    parameter_values = etree.SubElement(binding, f"{{{NS['ssd']}}}ParameterValues")
+    pset = etree.SubElement(parameter_values, _ssv("ParameterSet"), version="1.0", name=set_name)
+    params = etree.SubElement(pset, _ssv("Parameters"))
+    for name, (kind, value) in values.items():
+        p = etree.SubElement(params, _ssv("Parameter"), name=name)
+        etree.SubElement(p, _ssv(kind), value=_value(kind, value))
+    comp.insert(list(comp).index(comp.find("ssd:Annotations", NS)), bindings)
+
+
+def use_controller_fmu(root, controller) -> None:
+    """Put a user's controller FMU in place of the template's Supervisor: the component's source and connectors
+    become the FMU's, the drive's outputs feed the inputs ``i_a`` and ``tau`` it has, and the record's mode
+    comes from its ``mode`` output or is left out (recorded as 0).
+
+    Parameters
+    ----------
+    root : lxml element
+        The template's SystemStructureDescription, changed in place.
+    controller : orchestrator.external.ControllerFmu
+    """
+    from .external import DRIVE_INPUTS, MODE_OUTPUT, TORQUE_OUTPUT
+
+    comp = _component(root, "controller")
+    stem = Path(controller.path).stem
+    ours = {Path(c.get("source")).stem for c in root.iterfind(".//ssd:Component", NS)}
+    comp.set("source", f"resources/{'user_' + stem if stem in ours else stem}.fmu")
+    connectors = comp.find("ssd:Connectors", NS)
+    for c in list(connectors):
+        connectors.remove(c)
+    for name, kind, kind_tag in ([(n, "input", "Real") for n in controller.inputs] + [(TORQUE_OUTPUT, "output", "Real")]
+                                 + ([(MODE_OUTPUT, "output", "Integer")] if controller.has_mode else [])):
+        c = etree.SubElement(connectors, f"{{{NS['ssd']}}}Connector", name=name, kind=kind)
+        etree.SubElement(c, f"{{{NS['ssc']}}}{kind_tag}")
+    connections = root.find(".//ssd:Connections", NS)
+    for name in controller.inputs:
+        if name in DRIVE_INPUTS:
+            etree.SubElement(connections, f"{{{NS['ssd']}}}Connection", startElement="motor",
+                             startConnector=DRIVE_INPUTS[name][1], endElement="controller", endConnector=name)
+    if not controller.has_mode:
+        for value in root.iterfind(".//acrobike:Value[@source='controller.mode']", NS):
+            value.getparent().remove(value)
 
 
 def read_system(path: Path) -> SystemFile:

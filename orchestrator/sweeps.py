@@ -20,6 +20,7 @@ import contextlib
 import math
 import sys
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
@@ -31,9 +32,10 @@ from .scenario import Scenario, disturbance_field, parse_value
 
 BALANCE_TEXT = (f"both angles within {BALANCE_ANGLE_DEG} deg of upright and both rates within {BALANCE_RATE} rad/s "
                 f"over the last {BALANCE_WINDOW} s of the run")
-#: Points per Dask task, by engine: enough to hide the task overhead, few enough to balance the cores.
-POINTS_PER_TASK = {"batch": 100, "scalar": 4}
-ENGINES = tuple(POINTS_PER_TASK)
+#: Points per Dask task, by engine (and for a user's controller): enough to hide the task overhead, few enough to
+#: balance the cores.
+POINTS_PER_TASK = {"batch": 100, "scalar": 4, "controller": 1}
+ENGINES = ("batch", "scalar")
 RESULT_FIELDS = (*criterion.FIELDS, "error")
 ROA_AXES = (("theta_b_deg", "plant.theta_b0_deg"), ("theta_p_deg", "plant.theta_p0_deg"),
             ("omega_b", "plant.omega_b0"), ("omega_p", "plant.omega_p0"))
@@ -152,10 +154,51 @@ def run_batch(scenario: Scenario, points: Sequence[Sequence[str]]) -> list[dict[
             for row in table]
 
 
-def _run_chunk(scenario: Scenario, chunk: list[tuple[str, ...]], engine: str) -> list[dict[str, float]]:
+def run_controller_point(scenario: Scenario, assignments: Sequence[str], controller) -> dict[str, float]:
+    """One run of a user's controller (``run.simulate``'s ``controller``: an FMU through the master in a watched
+    child process, or a Python controller in-process), evaluated; a run that fails, hangs or gives non-finite
+    values gives ``failed()``.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    assignments : sequence of str
+        ``--set`` assignments.
+    controller : str or class
+        An FMU's path, ``"FILE.py:Class"`` or a class.
+
+    Returns
+    -------
+    dict
+        ``evaluate``'s numbers and ``error``.
+    """
+    from .run import simulate
+
+    setup = scenario.with_set(list(assignments))
+    try:
+        return evaluate(simulate(setup, controller=controller))
+    except Exception:  # noqa: BLE001 - a user's controller may fail in any way: the run counts as failed
+        return failed()
+
+
+def _run_chunk(scenario: Scenario, chunk: list[tuple[str, ...]], engine: str,
+               controller=None) -> list[dict[str, float]]:
+    if controller is not None:
+        return [run_controller_point(scenario, a, controller) for a in chunk]
     if engine == "batch":
         return run_batch(scenario, chunk)
     return [run_point(scenario, a) for a in chunk]
+
+
+def check_controller(scenario: Scenario, controller) -> None:
+    """ControllerInterfaceError (a ValueError) unless the user's controller fits the scenario's loop: an FMU's
+    interface, or a Python controller's class."""
+    from .external import check_controller_fmu, python_controller
+
+    if isinstance(controller, (str, Path)) and str(controller).endswith(".fmu"):
+        check_controller_fmu(controller, "motor" in scenario.instances)
+    else:
+        python_controller(controller)
 
 
 @dataclass
@@ -190,7 +233,7 @@ class Cluster:
 
 def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str | None = None,
                workers: int | None = None, progress: bool | None = None, client=None,
-               engine: str = "batch") -> list[dict[str, float]]:
+               engine: str = "batch", controller=None) -> list[dict[str, float]]:
     """Run every point (a tuple of assignments) on Dask with ``engine`` (batch or scalar); results in the
     order of ``points``.
 
@@ -217,6 +260,9 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
     engine : str
         ``batch`` (the kernels' schedule, numba's build; compiled here, once, before any worker starts) or
         ``scalar`` (the blocks as objects, the classes the FMUs run; ``direct.run_blocks``).
+    controller : str or class, optional
+        A user's controller in place of the Supervisor (``run_controller_point``), one run per task, checked
+        before anything runs; ``engine`` does not apply.
 
     Returns
     -------
@@ -227,7 +273,10 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
         raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     for point in points[:1] + points[-1:]:
         scenario.with_set(list(point))
-    if engine == "batch":
+    if controller is not None:
+        check_controller(scenario, controller)
+        engine = "controller"
+    elif engine == "batch":
         from .batch import prepare
 
         prepare(announce=lambda text: print(text, file=sys.stderr))
@@ -241,7 +290,7 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
     with contextlib.nullcontext(client) if client else Cluster(scheduler, workers) as client, \
             tqdm(total=len(points), disable=not show, unit="run") as bar:
         scattered = client.scatter(scenario, broadcast=True, hash=False)
-        futures = {client.submit(_run_chunk, scattered, chunk, engine, pure=False): i
+        futures = {client.submit(_run_chunk, scattered, chunk, engine, controller, pure=False): i
                    for i, chunk in enumerate(chunks)}
         for future in as_completed(futures):
             results[futures[future]] = future.result()
@@ -262,7 +311,7 @@ def roa_map(scenario: Scenario, theta_b_deg, theta_p_deg, omega_b=(0.0,), omega_
     omega_b, omega_p : sequence of float
         The start rates [rad/s].
     **run
-        client, scheduler, workers, progress, engine (see ``run_points``).
+        client, scheduler, workers, progress, engine, controller (see ``run_points``).
 
     Returns
     -------
@@ -320,7 +369,7 @@ def sweep(scenario: Scenario, vary: dict[str, Sequence[float]] | None = None, mo
     seed : int
         Seed of the draws.
     **run
-        client, scheduler, workers, progress, engine (see ``run_points``).
+        client, scheduler, workers, progress, engine, controller (see ``run_points``).
 
     Returns
     -------
