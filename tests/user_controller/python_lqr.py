@@ -13,4 +13,4 @@ class PythonLqr:
 
     def step(self, t, measurements):
         x = (measurements["theta_b"], measurements["theta_p"], measurements["omega_b"], measurements["omega_p"])
-        return -sum(k * v for k, v in zip(self.gain, x))
+        return -sum(k * v for k, v in zip(self.gain, x, strict=True))
