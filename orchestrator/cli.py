@@ -237,6 +237,18 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _cmd_benchmark(args) -> int:
+    from . import benchmark
+
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be at least 1, got {args.workers}")
+    result = benchmark.score(args.controller, scheduler=args.scheduler, workers=args.workers)
+    print(benchmark.table(result))
+    json_path, png = benchmark.write(result, Path(args.out))
+    print(f"mean score {benchmark.overall(result):.0%}; results: {json_path}, {png}")
+    return 0
+
+
 def _cmd_export_controller(args) -> int:
     from .direct import Setup
     from .external import controller_parameters, export_controller
@@ -376,6 +388,14 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--engine", choices=("batch", "scalar"), default="batch",
                        help="batch: the models' kernels compiled, many runs per task (default); scalar: the "
                             "blocks as objects (the classes the FMUs run), one at a time; the same numbers")
+    p = sub.add_parser("benchmark", help="score a controller on the robustness benchmark's fixed, seeded cases "
+                                         "(docs/benchmark.md)")
+    p.add_argument("controller", help="a built-in strategy (lqr, pfl_lqr, 'pfl_pd (u0 atan)', learned_throw, …), "
+                                      "FILE.fmu or FILE.py:Class")
+    p.add_argument("--out", default="results/benchmark", help="output folder (default: results/benchmark)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
+    p.add_argument("--workers", type=int, help="processes of the local cluster (default: one per core)")
+    p.set_defaults(func=_cmd_benchmark)
     p = sub.add_parser("export-controller", help="wrap a Python controller (FILE.py:Class) into an FMI 2.0 "
                                                  "co-simulation FMU (pythonfmu)",
                        description="The FMU has the loop's inputs and outputs; its parameters are what reset(params) "
