@@ -139,7 +139,7 @@ def _stage(spec, stage: Path, digest: str) -> tuple[Path, Path]:
     (pkgdir / "__init__.py").write_text(f'"""Project code bundled in {spec.name}.fmu."""\n', encoding="utf-8")
     for pkg in spec.packages:
         _copy_package(ROOT / pkg, pkgdir / pkg)
-    for mod in ("slave.py", f"{spec.model_module}.py"):
+    for mod in ("slave.py", "outputs.py", f"{spec.model_module}.py"):
         shutil.copy(HERE / "_runtime" / mod, pkgdir / mod)
     for f in sorted(pkgdir.rglob("*.py")):
         m = _BAD_IMPORT.search(f.read_text(encoding="utf-8"))
@@ -147,8 +147,8 @@ def _stage(spec, stage: Path, digest: str) -> tuple[Path, Path]:
             raise RuntimeError(f"{spec.name}: bundled {f.relative_to(stage)} still imports {m.group(1)!r}")
     alias = f"_acrobike_{spec.name}_{digest[:12]}"
     module = f"acrobike_{spec.name.lower()}_{digest[:12]}"
-    variables = [{k: v[k] for k in ("name", "type", "causality", "variability", "start", "description", "min", "max")
-                  if k in v} for v in spec.variables]
+    keys = ("name", "type", "causality", "variability", "start", "description", "min", "max", "read")
+    variables = [{k: v[k] for k in keys if k in v} for v in spec.variables]
     text = string.Template((HERE / "slave_template.py.txt").read_text(encoding="utf-8")).substitute(
         name=spec.name, description=spec.description, description_repr=repr(spec.description), pkgdir=pkgdir.name,
         alias=alias, model_module=spec.model_module,

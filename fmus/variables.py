@@ -1,8 +1,9 @@
 """The variables of the four FMUs, generated from the params classes' field metadata.
 
 Each FMU is described by an ``FmuSpec``: its variables (name, type, causality, variability,
-start, unit, description, and min/max for every parameter) in valueReference order, the
-packages it bundles, its default experiment and its ModelStructure dependencies. The build,
+start, unit, description, min/max for every parameter, and for every output where the slave reads
+it on the object the FMU wraps) in valueReference order, the packages it bundles, its default
+experiment and its ModelStructure dependencies. Each output is declared here only. The build,
 the slaves (which get the table as a literal, and check every value set against it),
 docs/fmus.md and the orchestrator's ``--set`` checks all use these tables. Each parameter is
 declared once: the physical ones in the parameter classes' field metadata (unit, description,
@@ -32,9 +33,7 @@ from controller import (
     Supervisor,
 )
 from controller.fmu_values import GAINS
-from controller.sampling import MAX_SAMPLES_PER_STEP as SAMPLED_MAX_SAMPLES
 from motor import CONTROL_MODES, DCMotorDrive, MotorParams
-from motor.drive import MAX_SAMPLES_PER_STEP as DRIVE_MAX_SAMPLES
 from motor.fmu_values import NOT_EXPOSED as MOTOR_NOT_EXPOSED
 from plant import LIMIT_MODELS, BicyclePlant, PlantParams
 from plant.fmu_values import PUSH
@@ -89,9 +88,8 @@ class FmuSpec:
     default_experiment: dict = field(default_factory=dict)
     output_dependencies: dict[str, list[str]] = field(default_factory=dict)
     initial_dependencies: dict[str, list[str] | None] = field(default_factory=dict)
-    notes: list[str] = field(default_factory=list)
 
-    def add(self, name, type_, causality, variability, start, unit, description, bounds=None):
+    def add(self, name, type_, causality, variability, start, unit, description, bounds=None, read=None):
         """Add a variable; a parameter needs bounds (min, max) unless it is a Boolean.
 
         Parameters
@@ -108,9 +106,16 @@ class FmuSpec:
         description : str
         bounds : tuple, optional
             (min, max).
+        read : tuple, optional
+            An output's place on the object the FMU wraps, ``(attribute,)`` or ``(attribute, index)``
+            (fmus/_runtime/outputs.py); default ``(name,)``, the attribute of the output's name.
         """
         v = {"name": name, "type": type_, "causality": causality, "variability": variability, "start": start,
              "unit": unit if type_ == "Real" else None, "description": description}
+        if causality == "output":
+            v["read"] = read if read is not None else (name,)
+        elif read is not None:
+            raise ValueError(f"{self.name}.{name}: only an output is read from the model")
         if bounds is not None:
             v["min"], v["max"] = bounds
         elif causality == "parameter" and type_ != "Boolean":
@@ -149,12 +154,14 @@ def plant_spec() -> FmuSpec:
     s.add("tau", "Real", "input", "continuous", 0.0, "N.m", "actuator torque on the pendulum joint, held over the step")
     s.add("tau_d", "Real", "input", "continuous", 0.0, "N.m",
           "disturbance torque on the bicycle (ground) joint, held over the step")
-    s.add("theta_b", "Real", "output", "continuous", None, "rad", "bicycle tilt from upright, after the step")
+    s.add("theta_b", "Real", "output", "continuous", None, "rad", "bicycle tilt from upright, after the step",
+          read=("x", 0))
     s.add("theta_p", "Real", "output", "continuous", None, "rad",
-          "pendulum angle relative to the frame, after the step")
-    s.add("omega_b", "Real", "output", "continuous", None, "rad/s", "bicycle tilt rate, after the step")
+          "pendulum angle relative to the frame, after the step", read=("x", 1))
+    s.add("omega_b", "Real", "output", "continuous", None, "rad/s", "bicycle tilt rate, after the step",
+          read=("x", 2))
     s.add("omega_p", "Real", "output", "continuous", None, "rad/s",
-          "pendulum rate relative to the frame, after the step")
+          "pendulum rate relative to the frame, after the step", read=("x", 3))
     s.add("at_limit_b", "Integer", "output", "discrete", None, None, _doc(BicyclePlant.at_limit_b)[0], (-1, 1))
     s.add("at_limit_p", "Integer", "output", "discrete", None, None, _doc(BicyclePlant.at_limit_p)[0], (-1, 1))
     desc, unit = _doc(BicyclePlant.energy)
@@ -233,8 +240,6 @@ def motor_spec() -> FmuSpec:
     s.initial_dependencies.update({
         "reflected_inertia": ["J_rotor", "R"], "R_a": data, "phi_m": data, "k": data + ["tau_n"],
         "K_p": data + ["L_a", "f_pwm", "T_s"], "T_i": data + ["L_a"]})
-    s.notes.append("A communication step must be an integer multiple (at most "
-                   f"{DRIVE_MAX_SAMPLES}) or an integer fraction of T_s; any other step is refused (fmi2Discard).")
     return s
 
 
@@ -303,9 +308,6 @@ def supervisor_spec() -> FmuSpec:
         deps = [f"design_{prefix}", *(f"{prefix}_{i}" for i in range(1, 5)), q, r, "lqr_discrete", "sample_period",
                 *model_and_weights]
         s.initial_dependencies.update({f"{prefix}_active_{i}": deps for i in range(1, 5)})
-    s.notes.append("Any communication step works: the supervisor samples its inputs at every instant "
-                   "n*sample_period in [t, t+h) (at most " f"{SAMPLED_MAX_SAMPLES} per doStep) and holds the last "
-                   "sample's torque; inputs are held over the step.")
     return s
 
 
@@ -320,11 +322,12 @@ def sensors_spec() -> FmuSpec:
                              ("omega_b", "rad/s", "bicycle tilt rate"), ("omega_p", "rad/s", "pendulum rate")):
         s.add(name, "Real", "input", "continuous", STANDALONE_STATE[name], unit,
               f"the plant's {text}, sampled at n*sample_period (start: the default scenario's state)")
-    for name, unit, text in (("theta_b_m", "rad", "measured bicycle tilt (IMU roll)"),
-                             ("theta_p_m", "rad", "measured pendulum angle (potentiometer)"),
-                             ("omega_b_m", "rad/s", "estimated bicycle tilt rate"),
-                             ("omega_p_m", "rad/s", "estimated pendulum rate")):
-        s.add(name, "Real", "output", "discrete", None, unit, f"{text}, at the last sample instant (after the delay)")
+    for index, (name, unit, text) in enumerate((("theta_b_m", "rad", "measured bicycle tilt (IMU roll)"),
+                                                ("theta_p_m", "rad", "measured pendulum angle (potentiometer)"),
+                                                ("omega_b_m", "rad/s", "estimated bicycle tilt rate"),
+                                                ("omega_p_m", "rad/s", "estimated pendulum rate"))):
+        s.add(name, "Real", "output", "discrete", None, unit, f"{text}, at the last sample instant (after the delay)",
+              read=("outputs", index))
     for name, default, unit, description, source, lo, hi in SensorParams.field_info():
         default = getattr(defaults, name)
         if name == "rate_estimator":
@@ -338,11 +341,6 @@ def sensors_spec() -> FmuSpec:
                   (lo, hi))
     s.output_dependencies = {n: [] for n in s.names("output")}
     s.initial_dependencies = {n: [] for n in s.names("output")}
-    s.notes.append("Any communication step works: the sensors measure their inputs at every instant "
-                   f"n*sample_period in [t, t+h) (at most {SAMPLED_MAX_SAMPLES} per doStep), with the inputs held "
-                   "over the step, and hold the last measurement. "
-                   "With every noise, bias and drift 0, no quantisation, rate_estimator 0 (true) and no delay the "
-                   "outputs are the inputs at the sample instants, bit for bit.")
     return s
 
 

@@ -2,5 +2,5 @@
 
 The build copies these modules, with plant/, motor/ and controller/, into one private package
 per FMU (``resources/_acrobike_<Model>/``); their relative imports refer to that package.
-They are not importable from the project itself.
+They are not importable from the project itself, except ``outputs``, which needs nothing of it.
 """

@@ -10,18 +10,10 @@ from .plant.tolerances import RATIO_TOL, TIME_TOL
 
 #: The FMU's calculated parameters: MotorParams properties.
 CALCULATED = ("reflected_inertia", "R_a", "phi_m", "k", "K_p", "T_i")
-_OUTPUTS = {
-    "tau": lambda d: d.tau,
-    "i_a": lambda d: d.i_a,
-    "v_a": lambda d: d.v_a,
-    "omega_m": lambda d: d.omega_m,
-}
 
 
 class Model:
-    """Drive reset at the omega_p input's value; outputs are the drive's state after a step."""
-
-    OUTPUTS = ("tau", "i_a", "v_a", "omega_m")
+    """Drive reset at the omega_p input's value; the outputs are read from the drive after a step."""
 
     def __init__(self, v):
         self.drive = DCMotorDrive(from_fmu_values(v))
@@ -52,15 +44,14 @@ class Model:
             raise ValueError(f"{exc}, nor a sum m*T_s + T_s/k") from None
         return (h,)
 
-    def output(self, name):
-        if name in CALCULATED:
-            return getattr(self.drive.params, name)
-        return _OUTPUTS[name](self.drive)
+    @property
+    def source(self):
+        """The DCMotorDrive the outputs are read from (their ``read`` in fmus/variables.py)."""
+        return self.drive
 
-    def outputs(self):
-        """The values of OUTPUTS."""
-        d = self.drive
-        return d.tau, d.i_a, d.v_a, d.omega_m
+    def output(self, name):
+        """A calculated parameter (CALCULATED)."""
+        return getattr(self.drive.params, name)
 
     def get_state(self):
         return self.drive.get_state()

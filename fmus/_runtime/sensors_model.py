@@ -9,20 +9,16 @@ from .controller.fmu_values import sensor_params_from_fmu_values
 class Model:
     """Measures (theta_b, theta_p, omega_b, omega_p) at n*sample_period and holds the measurement."""
 
-    OUTPUTS = ("theta_b_m", "theta_p_m", "omega_b_m", "omega_p_m")
-
     def __init__(self, v):
         self.sensors = Sensors(sensor_params_from_fmu_values(v))
 
     def step(self, t, h, v):
         self.sensors.do_step(t, h, (v["theta_b"], v["theta_p"], v["omega_b"], v["omega_p"]))
 
-    def output(self, name):
-        return self.sensors.outputs[self.OUTPUTS.index(name)]
-
-    def outputs(self):
-        """The values of OUTPUTS."""
-        return self.sensors.outputs
+    @property
+    def source(self):
+        """The Sensors the outputs are read from (their ``read`` in fmus/variables.py)."""
+        return self.sensors
 
     def get_state(self):
         return self.sensors.get_state()

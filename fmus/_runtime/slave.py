@@ -15,6 +15,7 @@ import zlib
 from functools import partial
 from pathlib import Path
 
+from .outputs import reader
 from .plant.tolerances import RATIO_TOL
 from .pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from .pythonfmu.enums import Fmi2Status
@@ -52,9 +53,10 @@ class AcrobikeSlave(Fmi2Slave):
     """Co-simulation slave around one stepping model (subclasses set VARIABLES and MODEL).
 
     VARIABLES: dicts with name, type, causality, variability, start, description and, for
-    parameters, min and max (from the build). MODEL: a class with ``__init__(values)`` (raises
-    on bad parameters), ``step(t, h, values)``, ``output(name)``, ``get_state()`` (a tuple of
-    numbers) and ``set_state(state)``; see the *_model modules.
+    parameters, min and max, for outputs read (from the build). MODEL: a class with
+    ``__init__(values)`` (raises on bad parameters), ``step(t, h, values)``, ``source`` (the object
+    the outputs are read from, each by its ``read``), ``output(name)`` for each calculated
+    parameter, ``get_state()`` (a tuple of numbers) and ``set_state(state)``; see the *_model modules.
 
     Host mistakes (unknown value reference, wrong type, setting an output, a fixed parameter
     after initialisation, a parameter outside its bounds, state bytes that are not this FMU's)
@@ -81,11 +83,10 @@ class AcrobikeSlave(Fmi2Slave):
         self._time = 0.0
         self._phase = "instantiated"
         self._inputs = [v["name"] for v in self.VARIABLES if v["causality"] == "input" and v["type"] == "Real"]
-        types = {v["name"]: v["type"] for v in self.VARIABLES if v["causality"] == "output"}
-        if sorted(types) != sorted(self.MODEL.OUTPUTS):
-            raise FmiError(f"the model's outputs {self.MODEL.OUTPUTS} are not the FMU's {sorted(types)}")
-        self._step_outputs = self.MODEL.OUTPUTS
-        self._real_output_index = [i for i, n in enumerate(self.MODEL.OUTPUTS) if types[n] == "Real"]
+        outputs = [v for v in self.VARIABLES if v["causality"] == "output"]
+        self._step_outputs = tuple(v["name"] for v in outputs)  # valueReference order
+        self._output_readers = tuple(reader(v["read"]) for v in outputs)
+        self._real_output_index = [i for i, v in enumerate(outputs) if v["type"] == "Real"]
         self._calculated = [v["name"] for v in self.VARIABLES if v["causality"] == "calculatedParameter"]
         self._state_variables = [v for v in self.VARIABLES if v["causality"] in ("parameter", "input")]
         self._by_vr: dict[int, dict] = {}
@@ -121,13 +122,20 @@ class AcrobikeSlave(Fmi2Slave):
         default = math.nan if next(v["type"] for v in self.VARIABLES if v["name"] == name) == "Real" else 0
         try:
             model = self.MODEL(dict(self._values))
+            if name in self._step_outputs:
+                return self._output_readers[self._step_outputs.index(name)](model.source)
             return model.output(name)
         except Exception:  # noqa: BLE001 - nothing may escape a getter
             return default
 
+    def _read_outputs(self, model) -> list:
+        """The outputs' values on the model, in valueReference order."""
+        source = model.source
+        return [read(source) for read in self._output_readers]
+
     def _publish_outputs(self):
         """The model's outputs into _outputs, where the readers find them."""
-        self._outputs.update(zip(self._step_outputs, self._model.outputs(), strict=True))
+        self._outputs.update(zip(self._step_outputs, self._read_outputs(self._model), strict=True))
 
     def _describe(self, vr) -> str:
         v = self._by_vr.get(vr)
@@ -261,7 +269,7 @@ class AcrobikeSlave(Fmi2Slave):
             saved, saved_outputs = model.get_state(), dict(self._outputs)
             try:   # the step, its outputs and the FMU's time change together or not at all (a SIGINT inside)
                 model.step(t, h, self._values)
-                outputs = model.outputs()
+                outputs = self._read_outputs(model)
                 bad = next((i for i in self._real_output_index if not math.isfinite(outputs[i])), None)
                 if bad is None:
                     self._outputs.update(zip(self._step_outputs, outputs, strict=True))

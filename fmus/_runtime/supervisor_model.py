@@ -15,23 +15,21 @@ class Model:
     parameters (scipy's Riccati solver), unless design_K / design_K_pfl are false.
     """
 
-    OUTPUTS = ("tau_ref", "mode")
-
     def __init__(self, v):
         self.sup = Supervisor(*from_fmu_values(v))
 
     def step(self, t, h, v):
         self.sup.do_step(t, h, (v["theta_b"], v["theta_p"], v["omega_b"], v["omega_p"]))
 
-    def output(self, name):
-        if name in _ACTIVE:
-            prefix, i = _ACTIVE[name]
-            return getattr(self.sup, prefix)[i]
-        return self.sup.tau_ref if name == "tau_ref" else self.sup.mode
+    @property
+    def source(self):
+        """The Supervisor the outputs are read from (their ``read`` in fmus/variables.py)."""
+        return self.sup
 
-    def outputs(self):
-        """The values of OUTPUTS."""
-        return self.sup.tau_ref, self.sup.mode
+    def output(self, name):
+        """A calculated parameter: a gain in use, K_active_i or K_pfl_active_i."""
+        prefix, i = _ACTIVE[name]
+        return getattr(self.sup, prefix)[i]
 
     def get_state(self):
         return self.sup.get_state()
