@@ -117,3 +117,31 @@ def test_only_an_output_has_a_read():
     assert spec.variables[0]["read"] == ("y",)
     with pytest.raises(ValueError, match="only an output"):
         spec.add("p", "Real", "parameter", "fixed", 1.0, "m", "a parameter", (0.0, 2.0), read=("p",))
+
+
+def _example(text: str, case: str) -> str:
+    """The logged example of one row of docs/fmus.md's refusal table."""
+    row = next(line for line in text.splitlines() if line.startswith(f"| {case} |"))
+    return re.search(r"`([^`]+)`", row.split(" | ")[2]).group(1)
+
+
+def test_the_refusals_docs_fmus_md_quotes_are_what_the_plant_fmu_logs(load):
+    """Each example message with a value reference, made on BicycleAcrobot.fmu: the same text."""
+    from fmpy.fmi1 import FMICallException
+
+    from conftest import last_error
+
+    text = DOC.read_text(encoding="utf-8")
+    f = load("BicycleAcrobot")
+
+    def check(case, call, *args):
+        with pytest.raises(FMICallException):
+            call(*args)
+        assert last_error(f) == _example(text, case), case
+
+    check("a parameter outside its declared min/max", f.fmu.setReal, [f.vr("max_substep")], [1e-300])
+    f.init()
+    check("unknown value reference", f.fmu.getReal, [999])
+    check("wrong type", f.fmu.getReal, [f.vr("at_limit_b")])
+    check("setting an output or calculated parameter", f.fmu.setReal, [f.vr("theta_b")], [0.0])
+    check("a fixed parameter after exitInitializationMode", f.fmu.setReal, [f.vr("m_p")], [5.0])
