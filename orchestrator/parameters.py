@@ -139,7 +139,7 @@ def resolve_name(instance: str, name: str, value: Any) -> tuple[str, Any]:
     return base, checked_value(instance, base, math.radians(value))
 
 
-def _complete(instance: str, values: dict[str, Any]) -> dict[str, Any]:
+def complete(instance: str, values: dict[str, Any]) -> dict[str, Any]:
     """The start values of the FMU, updated by ``values``."""
     out = {n: v["start"] for n, v in parameters(instance).items()}
     out.update(values)
@@ -149,21 +149,21 @@ def _complete(instance: str, values: dict[str, Any]) -> dict[str, Any]:
 def plant_from(values: dict[str, Any]) -> tuple[PlantParams, str, tuple, float]:
     """(PlantParams, limit model name, initial state, max_substep) from plant parameters
     (``plant.fmu_values``, the FMU's own mapping)."""
-    plant = plant_values(_complete("plant", values))
+    plant = plant_values(complete("plant", values))
     return plant.params, plant.limit_model, plant.x0, plant.max_substep
 
 
 def motor_from(values: dict[str, Any]) -> MotorParams:
     """MotorParams from motor parameters (``motor.fmu_values``, the FMU's own mapping)."""
-    return motor_values(_complete("motor", values))
+    return motor_values(complete("motor", values))
 
 
 def controller_from(values: dict[str, Any]) -> tuple[ControllerParams, PlantParams]:
     """(ControllerParams, the controller's PlantParams model) from controller parameters
     (``controller.fmu_values``, the FMU's own mapping)."""
-    return controller_values(_complete("controller", values))
+    return controller_values(complete("controller", values))
 
 
 def sensors_from(values: dict[str, Any]) -> SensorParams:
     """SensorParams from sensors parameters (``controller.fmu_values``, the FMU's own mapping)."""
-    return sensor_values(_complete("sensors", values))
+    return sensor_values(complete("sensors", values))

@@ -6,7 +6,7 @@ is cut from 0.1 ms to 25 µs (a plant stepped at 25 µs or less is unchanged), s
 reference differs from a co-simulation by integration error and coupling, not by a
 different experiment. A reference holds what the comparison reads: the time grid and the
 two angles (float32), compressed (``.npz``), under 2 MB for all scenarios. `make references`
-rewrites them.
+rewrites them, and the scenarios' resolved parameters (orchestrator/scenarios/resolved.json).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import numpy as np
 from plant.tolerances import TIME_TOL
 
 from .direct import simulate_direct
-from .scenario import load_scenario, scenario_names
+from .scenario import load_scenario, scenario_names, write_lock
 
 REFERENCE_DIR = Path(__file__).resolve().parents[1] / "tests" / "reference"
 REFERENCE_SUBSTEP = 2.5e-5
@@ -107,11 +107,16 @@ def read_reference(name: str, folder: Path = REFERENCE_DIR) -> np.ndarray:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``make references``: rewrite the reference traces (all scenarios or the named ones); exit code 0."""
+    """``make references``: rewrite the scenarios' resolved parameters and the reference traces (all scenarios
+    or the named ones); exit code 0."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=str(REFERENCE_DIR))
     parser.add_argument("names", nargs="*", help="scenarios (default: all)")
+    parser.add_argument("--no-traces", action="store_true", help="only the resolved parameters, no traces")
     args = parser.parse_args(argv)
+    print(write_lock())
+    if args.no_traces:
+        return 0
     for name in args.names or scenario_names():
         scenario, rows = reference_rows(name)
         print(write_reference(reference_path(name, Path(args.out)), rows, scenario.rates.output))

@@ -271,3 +271,49 @@ def check_regression(name: str, regression: dict[str, Any]) -> None:
         if unknown or "tolerance" not in spec or not ({"thesis", "here"} & set(spec)):
             raise ValueError(f"scenario {name}: regression.numbers.{number} needs a tolerance and a thesis or "
                              f"here value (and may have after, before), got {spec!r}")
+
+
+#: The resolved parameters of every shipped scenario (``make references`` rewrites it; a test compares).
+LOCK_PATH = SCENARIO_DIR / "resolved.json"
+
+
+def resolved(scenario: Scenario) -> dict[str, Any]:
+    """Everything a run of ``scenario`` reads, every FMU parameter included, as JSON-ready values.
+
+    Parameters
+    ----------
+    scenario : Scenario
+        A loaded scenario.
+
+    Returns
+    -------
+    dict
+        title, source, system, stop_time, rates, disturbance, the FMU start values of each instance
+        (the controller's model of the plant included), the controller's model parameters that the
+        scenario pins (the others follow the plant) and the regression data.
+    """
+    from dataclasses import asdict
+
+    from .parameters import complete
+
+    return {"title": scenario.title, "source": scenario.source, "system": scenario.system,
+            "stop_time": scenario.stop_time, "rates": asdict(scenario.rates),
+            "disturbance": asdict(scenario.disturbance),
+            "params": {i: complete(i, scenario.fmu_parameters(i)) for i in scenario.instances},
+            "controller_pins": [n for n in PLANT_MODEL_FIELDS if n in scenario.params["controller"]],
+            "regression": scenario.regression}
+
+
+def lock_text() -> str:
+    """The text of LOCK_PATH: the resolved parameters of every shipped scenario, by name (JSON)."""
+    import json
+
+    table = {name: resolved(load_scenario(name)) for name in scenario_names()}
+    return json.dumps(table, indent=1, ensure_ascii=False) + "\n"
+
+
+def write_lock(path: Path = LOCK_PATH) -> Path:
+    """Write ``lock_text()`` to ``path`` and return the path."""
+    path = Path(path)
+    path.write_text(lock_text(), encoding="utf-8")
+    return path
