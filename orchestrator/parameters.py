@@ -14,22 +14,30 @@ A scenario sets the plant's physical parameters on both, as the thesis does.
 
 from __future__ import annotations
 
+import difflib
 import math
 from functools import cache
 from typing import Any
 
 from controller import ControllerParams, SensorParams
+from controller.fmu_values import OPTIONS as CONTROLLER_OPTIONS
 from controller.fmu_values import from_fmu_values as controller_values
 from controller.fmu_values import sensor_params_from_fmu_values as sensor_values
+from controller.sensors import RATE_ESTIMATORS
 from motor import MotorParams
 from motor.fmu_values import from_fmu_values as motor_values
-from plant import PlantParams
+from motor.params import CONTROL_MODES
+from plant import LIMIT_MODELS, PlantParams
 from plant.fmu_values import PUSH
 from plant.fmu_values import from_fmu_values as plant_values
 
 INSTANCE_FMUS = {"plant": "BicycleAcrobot", "motor": "DCMotorDrive", "controller": "Supervisor", "sensors": "Sensors"}
 #: the plant FMU's push parameters -> Pulse fields; a scenario sets them in its [disturbance]
 DISTURBANCE_NAMES = PUSH
+#: (instance, name) -> {option name: Integer code} of the parameters that a scenario may give by name
+OPTIONS = {("plant", "limit_model"): LIMIT_MODELS, ("motor", "control_mode"): CONTROL_MODES,
+           ("sensors", "rate_estimator"): RATE_ESTIMATORS,
+           **{("controller", name): table for name, table in CONTROLLER_OPTIONS.items()}}
 
 
 @cache
@@ -67,6 +75,8 @@ def checked_value(instance: str, name: str, value: Any) -> Any:
     """
     v = parameters(instance)[name]
     what = f"{instance}.{name}"
+    if isinstance(value, str):
+        value = option_code(instance, name, value)
     if v["type"] == "Boolean":
         if isinstance(value, bool):
             return value
@@ -108,7 +118,59 @@ def si_name(instance: str, name: str) -> tuple[str, bool]:
     base = name[: -len("_deg")]
     if name.endswith("_deg") and base in table and table[base]["unit"] == "rad":
         return base, True
-    raise ValueError(f"unknown parameter {instance}.{name}")
+    raise ValueError(f"unknown parameter {instance}.{name}{did_you_mean(name, aliases(instance), instance + '.')}")
+
+
+def aliases(instance: str) -> list[str]:
+    """The names a scenario may give for ``instance``: its parameters and the ``*_deg`` of its angles."""
+    table = parameters(instance)
+    return [*table, *(f"{n}_deg" for n, v in table.items() if v["unit"] == "rad")]
+
+
+def did_you_mean(name: str, known, prefix: str = "") -> str:
+    """``"; did you mean `PREFIXclosest`?"`` for the known name closest to ``name`` (difflib), or ``""``.
+
+    Parameters
+    ----------
+    name : str
+        The unknown name.
+    known : iterable of str
+        The names it may have meant.
+    prefix : str
+        Put before the suggestion (``"plant."``).
+
+    Returns
+    -------
+    str
+    """
+    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    return f"; did you mean `{prefix}{close[0]}`?" if close else ""
+
+
+def option_code(instance: str, name: str, label: str) -> int:
+    """The Integer code of option ``label`` of ``instance.name`` (``strategy = "lqr"`` -> 1); ValueError otherwise.
+
+    Parameters
+    ----------
+    instance : str
+        plant, motor, controller or sensors.
+    name : str
+        The Integer parameter.
+    label : str
+        An option's name.
+
+    Returns
+    -------
+    int
+    """
+    table = OPTIONS.get((instance, name))
+    if table is None:
+        raise ValueError(f"{instance}.{name} must be a number, got {label!r}")
+    if label not in table:
+        choices = ", ".join(f"{k} ({c})" for k, c in table.items())
+        raise ValueError(f"{instance}.{name} = {label!r} is not an option{did_you_mean(label, table)}; "
+                         f"options: {choices}")
+    return table[label]
 
 
 def resolve_name(instance: str, name: str, value: Any) -> tuple[str, Any]:

@@ -1,13 +1,17 @@
-"""Scenario files: one thesis experiment each, every parameter explicit (TOML).
+"""Scenario files: one thesis experiment each, written as what differs from a base (TOML).
 
-A file holds ``title``, ``source`` (thesis section), ``system`` (``ideal``: controller →
-plant; ``motor``: controller → motor drive → plant), ``stop_time`` [s], ``[rates]`` (each
-block's communication step and the output interval, s), ``[plant]``, ``[motor]``,
-``[controller]`` (FMU parameter names, SI, or ``*_deg`` for angles), ``[disturbance]``
-(``magnitude`` N m, ``start`` s, ``duration`` s) and ``[regression]``: the band around the
-reference trace (``tolerance_deg``), how the run ends (``outcome``, and ``thesis_outcome``
-where the thesis's differs) and ``[regression.numbers]``, the figure's numbers
-(orchestrator.numbers) with the thesis's value, the value here and a tolerance.
+A file holds ``title``, ``source`` (thesis section) and ``base``: the scenario it changes, a shipped
+name or a ``.toml`` path beside the file; without ``base`` a file is based on ``default``, the root,
+which lists every parameter. The other keys update the base's, key by key: ``system`` (``ideal``:
+controller → plant; ``motor``: controller → motor drive → plant; ``*_sensors``: the sensors between
+plant and controller), ``stop_time`` [s], ``[rates]`` (each block's communication step and the output
+interval, s), ``[plant]``, ``[motor]``, ``[controller]``, ``[sensors]`` (FMU parameter names, SI, or
+``*_deg`` for angles; options by name or code) and ``[disturbance]`` (``magnitude`` N m, ``start`` s,
+``duration`` s). A file may have only its system's blocks; a base's blocks that the system lacks are
+left out. ``title``, ``source`` and ``[regression]`` are the file's own: the band around the reference
+trace (``tolerance_deg``), how the run ends (``outcome``, and ``thesis_outcome`` where the thesis's
+differs) and ``[regression.numbers]``, the figure's numbers (orchestrator.numbers) with the thesis's
+value, the value here and a tolerance. docs/scenarios.md describes the format and every key.
 """
 
 from __future__ import annotations
@@ -37,7 +41,8 @@ SCENARIO_DIR = Path(__file__).parent / "scenarios"
 
 
 def parse_value(raw: str, text: str) -> Any:
-    """A ``--set`` value as in a scenario file: a number (``2``, ``0.5``, ``1e-3``, ``inf``) or true/false.
+    """A ``--set`` value as in a scenario file: a number (``2``, ``0.5``, ``1e-3``, ``inf``), true/false, or an
+    option's name (``lqr``, quoted or not).
 
     Parameters
     ----------
@@ -48,11 +53,13 @@ def parse_value(raw: str, text: str) -> Any:
 
     Returns
     -------
-    int, float or bool
+    int, float, bool or str
     """
     try:
         return tomllib.loads(f"value = {raw.strip()}")["value"]
     except tomllib.TOMLDecodeError:
+        if raw.strip().isidentifier():
+            return raw.strip()
         raise ValueError(f"--set {text!r}: value {raw!r} is not a number or true/false") from None
 
 
@@ -176,7 +183,7 @@ def scenario_names() -> list[str]:
 
 
 def load_scenario(name_or_path: str) -> Scenario:
-    """Read a scenario.
+    """Read a scenario: its file on top of its base's, resolved.
 
     Parameters
     ----------
@@ -191,22 +198,181 @@ def load_scenario(name_or_path: str) -> Scenario:
     Raises
     ------
     ValueError
-        No such scenario, or a file that is not a valid scenario.
+        No such scenario, or a file that is not a valid scenario: an unknown key, a block its system
+        lacks, a base cycle, a parameter that neither the file nor its bases set.
     """
-    path = Path(name_or_path)
-    if not path.suffix:
-        path = SCENARIO_DIR / f"{name_or_path}.toml"
-    if not path.is_file():
-        raise ValueError(f"unknown scenario {name_or_path!r}; `acrobike list` shows them")
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{path}: {exc}") from None
+    path = scenario_path(name_or_path)
+    data = scenario_data(path)
+    check_complete(path.stem, data)
     return from_dict(path.stem, data)
 
 
+#: The scenario every other is based on unless its file names another ``base``; it lists every parameter.
+ROOT = "default"
+#: A file's own keys, not inherited from its base.
+OWN_KEYS = ("title", "source", "regression")
+#: The sections that hold parameters of a block; a file may have only its system's.
+BLOCKS = ("plant", "motor", "controller", "sensors")
+
+
+def scenario_path(name_or_path: str | Path, folder: Path | None = None) -> Path:
+    """The file of a scenario: a shipped name, or a path (relative to ``folder`` when given).
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped scenario's name or a ``.toml`` path.
+    folder : Path, optional
+        The folder a relative path is taken in (the folder of the file that names it as its base).
+
+    Returns
+    -------
+    Path
+        An existing file; ValueError (with the closest shipped name) otherwise.
+    """
+    from .parameters import did_you_mean
+
+    path = Path(name_or_path)
+    if not path.suffix:
+        path = SCENARIO_DIR / f"{name_or_path}.toml"
+    elif folder is not None and not path.is_absolute():
+        path = folder / path
+    if not path.is_file():
+        hint = did_you_mean(str(name_or_path), scenario_names()) if not Path(name_or_path).suffix else ""
+        raise ValueError(f"unknown scenario {str(name_or_path)!r}{hint}; `acrobike list` shows them")
+    return path
+
+
+def scenario_data(name_or_path: str | Path, seen: tuple[Path, ...] = ()) -> dict[str, Any]:
+    """A scenario file's data on top of its base's (parameters under their SI names), without ``base``.
+
+    Parameters
+    ----------
+    name_or_path : str or Path
+        A shipped scenario's name or a ``.toml`` path.
+    seen : tuple of Path
+        The files that named this one as their base, for a cycle's message.
+
+    Returns
+    -------
+    dict
+        The data as ``from_dict`` takes it: the base's rates, blocks (those of this file's system) and
+        push updated key by key with this file's; title, source and regression this file's own.
+    """
+    path = scenario_path(name_or_path)
+    name = path.stem
+    if path.resolve() in seen:
+        chain = " -> ".join(p.stem for p in (*seen, path.resolve()))
+        raise ValueError(f"scenario {seen[0].stem}: its bases form a cycle: {chain}")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{path}: {exc}") from None
+    check_keys(name, data)
+    base = data.get("base", None if path == SCENARIO_DIR / f"{ROOT}.toml" else ROOT)
+    if base is not None and not isinstance(base, str):
+        raise ValueError(f"scenario {name}: base must be a scenario's name or a .toml path, got {base!r}")
+    parent = scenario_data(scenario_path(base, path.parent), (*seen, path.resolve())) if base else {}
+    system = data.get("system", parent.get("system", "ideal"))
+    if system not in SYSTEMS:
+        raise ValueError(f"scenario {name}: system must be one of {', '.join(SYSTEMS)}, got {system!r}")
+    out: dict[str, Any] = {k: copy.deepcopy(v) for k, v in parent.items()
+                           if k not in OWN_KEYS and (k not in BLOCKS or k in SYSTEMS[system])}
+    for key, value in data.items():
+        if key in BLOCKS:
+            value = si_block(name, system, key, value)
+        if key in BLOCKS or key in ("rates", "disturbance"):
+            out[key] = {**out.get(key, {}), **value}
+        elif key != "base":
+            out[key] = copy.deepcopy(value)
+    out["system"] = system
+    return out
+
+
+def check_keys(name: str, data: dict[str, Any]) -> None:
+    """Raise ValueError for an unknown top-level key of a scenario file (with the closest known one)."""
+    from .parameters import did_you_mean
+
+    known = ("base", "title", "source", "system", "stop_time", "rates", *BLOCKS, "disturbance", "regression")
+    for key in data:
+        if key not in known:
+            raise ValueError(f"scenario {name}: unknown key {key!r}{did_you_mean(key, known)}")
+
+
+def si_block(name: str, system: str, block: str, values: Any) -> dict[str, Any]:
+    """A file's ``[block]`` section under the SI names, checked; ValueError for a block ``system`` lacks.
+
+    Parameters
+    ----------
+    name : str
+        The scenario, for the messages.
+    system : str
+        Its system.
+    block : str
+        plant, motor, controller or sensors.
+    values : dict
+        The section as written (``*_deg`` names in degrees, options by name or code).
+
+    Returns
+    -------
+    dict
+    """
+    if block not in SYSTEMS[system]:
+        raise ValueError(f"scenario {name}: a [{block}] section, but system {system!r} has no {block} "
+                         f"(its blocks: {', '.join(SYSTEMS[system])})")
+    if not isinstance(values, dict):
+        raise ValueError(f"scenario {name}: {block} must be a section, got {values!r}")
+    out: dict[str, Any] = {}
+    for key, value in values.items():
+        try:
+            si_key, si_value = resolve_name(block, key, value)
+        except ValueError as exc:
+            raise ValueError(f"scenario {name}: {exc}") from None
+        if si_key in out:
+            raise ValueError(f"scenario {name}: {block}.{si_key} is given twice (as {si_key} and {si_key}_deg)")
+        out[si_key] = si_value
+    return out
+
+
+def required(instance: str) -> list[str]:
+    """The parameters of ``instance`` a resolved scenario must set: all but the push (``[disturbance]``),
+    the controller's gains (designed unless ``design_*`` is false) and its model of the plant (which
+    follows the plant unless pinned)."""
+    from .parameters import parameters
+
+    skip = set(DISTURBANCE_NAMES)
+    if instance == "controller":
+        skip |= {n for names in GAIN_NAMES.values() for n in names} | set(PLANT_MODEL_FIELDS)
+    return [n for n in parameters(instance) if n not in skip]
+
+
+def check_complete(name: str, data: dict[str, Any]) -> None:
+    """Raise ValueError naming the first rate, push field or block parameter that a resolved scenario lacks.
+
+    Parameters
+    ----------
+    name : str
+        The scenario, for the message.
+    data : dict
+        Its resolved data (``scenario_data``).
+    """
+    from dataclasses import fields as dataclass_fields
+
+    needed = {"rates": [f.name for f in dataclass_fields(Rates)],
+              "disturbance": [f.name for f in dataclass_fields(Pulse)],
+              **{block: required(block) for block in SYSTEMS[data["system"]]}}
+    if "stop_time" not in data:
+        raise ValueError(f"scenario {name}: stop_time is not set by the file or its bases")
+    for section, names in needed.items():
+        for key in names:
+            if key not in data.get(section, {}):
+                raise ValueError(f"scenario {name}: {section}.{key} is not set by the file or its bases "
+                                 f"(a base that has a [{section}] section lists it)")
+
+
 def from_dict(name: str, data: dict[str, Any]) -> Scenario:
-    """A checked Scenario named ``name`` from a parsed scenario file; ValueError for anything invalid.
+    """A checked Scenario named ``name`` from a scenario's data without ``base`` (``scenario_data``: a file
+    resolved on its bases); ValueError for anything invalid. A parameter it lacks takes the FMU's start value.
 
     Parameters
     ----------
@@ -219,20 +385,16 @@ def from_dict(name: str, data: dict[str, Any]) -> Scenario:
     -------
     Scenario
     """
-    known = {"title", "source", "system", "stop_time", "rates", "plant", "motor", "controller", "sensors",
-             "disturbance", "regression"}
-    for key in data:
-        if key not in known:
-            raise ValueError(f"scenario {name}: unknown key {key!r}")
+    check_keys(name, data)
+    if "base" in data:
+        raise ValueError(f"scenario {name}: from_dict takes resolved data; load_scenario resolves a base")
     system = data.get("system", "ideal")
     if system not in SYSTEMS:
         raise ValueError(f"scenario {name}: system must be one of {', '.join(SYSTEMS)}, got {system!r}")
-    params: dict[str, dict[str, Any]] = {}
-    for instance in SYSTEMS[system]:
-        params[instance] = {}
-        for key, value in data.get(instance, {}).items():
-            si_name, si_value = resolve_name(instance, key, value)
-            params[instance][si_name] = si_value
+    params = {instance: si_block(name, system, instance, data.get(instance, {})) for instance in SYSTEMS[system]}
+    for block in BLOCKS:
+        if block in data and block not in SYSTEMS[system]:
+            si_block(name, system, block, data[block])
     try:
         rates = Rates(**data.get("rates", {}))
         pulse = Pulse(**data.get("disturbance", {}))

@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .scenario import SCENARIO_DIR, Scenario, from_dict, load_scenario
+from .scenario import SCENARIO_DIR, Scenario, from_dict, load_scenario, scenario_data
 from .sweeps import Cluster, run_points, sweep
 
 #: Seeds per noise level.
@@ -88,7 +88,7 @@ def with_sensors(name: str, sensors: dict, stop_time: float | None = None) -> Sc
     -------
     Scenario
     """
-    data = tomllib.loads((SCENARIO_DIR / f"{name}.toml").read_text())
+    data = scenario_data(name)
     data["system"] = data.get("system", "ideal") + "_sensors"
     data["rates"]["sensors"] = data["rates"]["controller"]
     data["sensors"] = dict(sensors, sample_period=data["rates"]["controller"])
