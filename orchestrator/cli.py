@@ -67,7 +67,7 @@ def _cmd_run(args) -> int:
     from .scenario import load_scenario
     from .summary import summarize
 
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario).with_controller_model(args.controller_model or "exact")
     if args.set:
         scenario = scenario.with_set(args.set)
     if args.stop_time is not None:
@@ -172,7 +172,8 @@ def _cmd_host_env(args) -> int:
 def _sweep_scenario(args):
     from .scenario import load_scenario
 
-    scenario = load_scenario(args.scenario).with_set(args.set or [])
+    model = args.controller_model or ("nominal" if getattr(args, "spread", None) else "exact")
+    scenario = load_scenario(args.scenario).with_controller_model(model).with_set(args.set or [])
     if args.stop_time is not None:
         scenario.stop_time = args.stop_time
         scenario.check()
@@ -194,6 +195,7 @@ def _cmd_roa(args) -> int:
     sweeps.write_table(out / "roa.csv", table,
                        drop=lambda n: n.startswith(("final_", "late_")) or (n == "peak_i_a" and not motor))
     sweeps.plot_roa(table, out / "roa.png", scenario.name)
+    _write_sweep_json(out / "roa.json", scenario, args)
     print(sweeps.summary_line(table))
     print(f"map: {out / 'roa.csv'}, {out / 'roa.png'}")
     return 0
@@ -213,9 +215,42 @@ def _cmd_sweep(args) -> int:
     motor = "motor" in scenario.instances
     sweeps.write_table(out / "sweep.csv", table, drop=lambda n: n == "peak_i_a" and not motor)
     png = sweeps.plot_sweep(table, list(vary), out / "sweep.png", scenario.name)
+    _write_sweep_json(out / "sweep.json", scenario, args)
     print(sweeps.summary_line(table))
     print(f"table: {out / 'sweep.csv'}" + (f", plot: {png}" if png else ""))
     return 0
+
+
+CONTROLLER_MODEL_TEXT = {"nominal": "nominal: one controller, designed for the scenario's plant, on every plant",
+                         "exact": "exact: the controller redesigned for each run's plant"}
+
+
+def _write_sweep_json(path: Path, scenario, args) -> Path:
+    """``sweep.json`` / ``roa.json`` beside the table: the scenario and its files, the options and the
+    controller's model; the latter also printed."""
+    from .provenance import write_sidecar
+    from .scenario import file_hashes
+
+    print(f"controller's model: {CONTROLLER_MODEL_TEXT[scenario.controller_model]}")
+    options = {k: v for k, v in vars(args).items() if k not in ("func", "command") and not k.startswith("_")}
+    return write_sidecar(path, {"scenario": scenario.name, "scenario_files": file_hashes(scenario),
+                                "controller_model": scenario.controller_model, "options": options})
+
+
+def _cmd_show(args) -> int:
+    from .show import show_lines
+
+    scenario = load_scenario_with(args)
+    print("\n".join(show_lines(scenario)))
+    return 0
+
+
+def load_scenario_with(args):
+    """The scenario of ``args`` with its controller's model and ``--set`` applied."""
+    from .scenario import load_scenario
+
+    scenario = load_scenario(args.scenario).with_controller_model(args.controller_model or "exact")
+    return scenario.with_set(args.set or [])
 
 
 def _cmd_optimize(args) -> int:
@@ -291,7 +326,14 @@ def build_parser() -> argparse.ArgumentParser:
                                  "each other")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--progress", action="store_true", help="a progress bar also when stderr is not a terminal")
+    _controller_model_option(p, "exact")
     p.set_defaults(func=_cmd_run)
+    p = sub.add_parser("show", help="every resolved parameter of a scenario (unit, bounds, description), what "
+                                    "differs from default, the LQR gains and closed-loop poles")
+    p.add_argument("scenario", help="a name from `acrobike list`, or a path to a .toml file")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", help="instance.name=value, as for run")
+    _controller_model_option(p, "exact")
+    p.set_defaults(func=_cmd_show)
     p = sub.add_parser("plot", help="plot a CSV trace written by `run`, or another FMI tool's result CSV with the "
                                     "FMUs' variable names (angles in rad)")
     p.add_argument("csv")
@@ -336,6 +378,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--set", action="append", metavar="NAME=VALUE",
                        help="instance.name=value applied to the scenario first, as for run (also "
                             "disturbance.magnitude, .start, .duration)")
+        _controller_model_option(p, "nominal with --spread, exact otherwise" if p.prog.endswith("sweep") else "exact")
         p.add_argument("--engine", choices=("batch", "scalar"), default="batch",
                        help="batch: the models' kernels compiled, many runs per task (default); scalar: the "
                             "blocks as objects (the classes the FMUs run), one at a time; the same numbers")
@@ -379,6 +422,13 @@ def build_parser() -> argparse.ArgumentParser:
 #: the options that take a number or an A:B:N range, which may start with a minus sign
 RANGE_OPTIONS = ("--theta-b-deg", "--theta-p-deg", "--omega-b", "--omega-p")
 _NEGATIVE = re.compile(r"-(\d|\.\d|inf|nan)", re.IGNORECASE)
+
+
+def _controller_model_option(p: argparse.ArgumentParser, default: str) -> None:
+    p.add_argument("--controller-model", choices=("nominal", "exact"),
+                   help="nominal: the controller's model of the plant stays the scenario's, so --set/--vary/"
+                        "--spread of plant parameters change the plant only; exact: it follows the plant, the "
+                        f"controller redesigned for it (default: {default})")
 
 
 def joined_ranges(argv: list[str]) -> list[str]:

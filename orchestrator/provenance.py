@@ -9,9 +9,10 @@ from datetime import UTC, datetime
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
+from .design import lqr_designs
 from .parameters import INSTANCE_FMUS
 from .recording import write_atomically
-from .scenario import Scenario
+from .scenario import Scenario, file_hashes
 
 PACKAGES = ("acrobike", "numpy", "scipy", "matplotlib", "fmpy", "pythonfmu", "numba", "dask")
 ROOT = Path(__file__).resolve().parents[1]
@@ -51,6 +52,9 @@ def describe(scenario: Scenario, assignments: list[str], direct: bool, fmu_dir: 
         "stop_time": scenario.stop_time,
         "rates": dataclasses.asdict(scenario.rates),
         "disturbance": dataclasses.asdict(scenario.disturbance),
+        "scenario_files": file_hashes(scenario),
+        "controller_model": scenario.controller_model,
+        "lqr": lqr_designs(scenario),
         "path": "direct" if direct else "fmus",
         "fmus": fmus,
         "versions": {p: _version(p) for p in PACKAGES},

@@ -31,7 +31,9 @@ from .numbers import NUMBERS, OUTCOMES, THESIS_OUTCOMES
 from .parameters import (
     DISTURBANCE_NAMES,
     controller_from,
+    did_you_mean,
     motor_from,
+    parameters,
     plant_from,
     resolve_name,
     sensors_from,
@@ -67,6 +69,8 @@ SYSTEMS = {"ideal": ("controller", "plant"), "motor": ("controller", "motor", "p
            "ideal_sensors": ("sensors", "controller", "plant"),
            "motor_sensors": ("sensors", "controller", "motor", "plant")}
 GAIN_NAMES = {gain: gain_names(gain) for gain in GAINS}
+#: How the controller's model of the plant is chosen when the plant changes (``with_controller_model``).
+CONTROLLER_MODELS = ("exact", "nominal")
 
 
 @dataclass
@@ -82,6 +86,11 @@ class Scenario:
     params: dict[str, dict[str, Any]]
     disturbance: Pulse = field(default_factory=Pulse)
     regression: dict[str, Any] = field(default_factory=dict)
+    #: the scenario's file and its bases' files, the file first (empty for a scenario built in memory)
+    files: tuple[Path, ...] = ()
+    #: exact: the controller's model of the plant follows the plant (but for what the scenario pins);
+    #: nominal: it was pinned to the plant as it stood when ``with_controller_model("nominal")`` was applied
+    controller_model: str = "exact"
 
     @property
     def instances(self) -> tuple[str, ...]:
@@ -130,6 +139,41 @@ class Scenario:
             new.params[instance][si_name] = si_value
         if check:
             new.check()
+        return new
+
+    def with_controller_model(self, model: str) -> "Scenario":
+        """A copy whose controller keeps its model of the plant (``nominal``) or follows the plant (``exact``).
+
+        Parameters
+        ----------
+        model : str
+            ``nominal``: the controller's model (``controller.m_b`` … ``gear_ratio``) is pinned to this
+            scenario's plant, so that later changes of the plant (``--set plant.m_p``, ``--spread``) leave
+            the controller as designed: a fixed controller on a perturbed plant. ``exact``: the scenario as
+            it is, its controller's model following the plant but for what the scenario pins (a
+            redesign for every changed plant).
+
+        Returns
+        -------
+        Scenario
+            The copy; this scenario is left as it is.
+
+        Raises
+        ------
+        ValueError
+            An unknown model, or ``exact`` on a scenario already made nominal.
+        """
+        if model not in CONTROLLER_MODELS:
+            raise ValueError(f"the controller's model is one of {', '.join(CONTROLLER_MODELS)}, got {model!r}"
+                             f"{did_you_mean(str(model), CONTROLLER_MODELS)}")
+        if model == "exact" and self.controller_model == "nominal":
+            raise ValueError("the controller's model is already pinned to the nominal plant")
+        new = copy.deepcopy(self)
+        new.controller_model = model
+        if model == "nominal":
+            for name in PLANT_MODEL_FIELDS:
+                new.params["controller"].setdefault(name, self.fmu_parameters("controller").get(
+                    name, parameters("plant")[name]["start"]))
         return new
 
     def check(self) -> None:
@@ -204,7 +248,27 @@ def load_scenario(name_or_path: str) -> Scenario:
     path = scenario_path(name_or_path)
     data = scenario_data(path)
     check_complete(path.stem, data)
-    return from_dict(path.stem, data)
+    scenario = from_dict(path.stem, data)
+    scenario.files = base_chain(path)
+    return scenario
+
+
+def file_hashes(scenario: Scenario) -> list[dict[str, str]]:
+    """The path and the content's sha256 of the scenario's file and of each of its bases', the file first."""
+    import hashlib
+
+    return [{"path": str(path), "sha256": hashlib.sha256(path.read_bytes()).hexdigest()} for path in scenario.files]
+
+
+def base_chain(path: Path) -> tuple[Path, ...]:
+    """A scenario's file and its bases' files, the file first (a valid chain: ``scenario_data`` checked it)."""
+    chain = [Path(path).resolve()]
+    while True:
+        data = tomllib.loads(chain[-1].read_text(encoding="utf-8"))
+        base = file_base(chain[-1], data)
+        if base is None:
+            return tuple(chain)
+        chain.append(scenario_path(base, chain[-1].parent).resolve())
 
 
 #: The scenario every other is based on unless its file names another ``base``; it lists every parameter.
@@ -230,8 +294,6 @@ def scenario_path(name_or_path: str | Path, folder: Path | None = None) -> Path:
     Path
         An existing file; ValueError (with the closest shipped name) otherwise.
     """
-    from .parameters import did_you_mean
-
     path = Path(name_or_path)
     if not path.suffix:
         path = SCENARIO_DIR / f"{name_or_path}.toml"
@@ -269,9 +331,7 @@ def scenario_data(name_or_path: str | Path, seen: tuple[Path, ...] = ()) -> dict
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{path}: {exc}") from None
     check_keys(name, data)
-    base = data.get("base", None if path == SCENARIO_DIR / f"{ROOT}.toml" else ROOT)
-    if base is not None and not isinstance(base, str):
-        raise ValueError(f"scenario {name}: base must be a scenario's name or a .toml path, got {base!r}")
+    base = file_base(path, data)
     parent = scenario_data(scenario_path(base, path.parent), (*seen, path.resolve())) if base else {}
     system = data.get("system", parent.get("system", "ideal"))
     if system not in SYSTEMS:
@@ -289,10 +349,29 @@ def scenario_data(name_or_path: str | Path, seen: tuple[Path, ...] = ()) -> dict
     return out
 
 
+def file_base(path: Path, data: dict[str, Any]) -> str | None:
+    """The base a scenario file names; ``default`` when it names none, None for ``default`` itself.
+
+    Parameters
+    ----------
+    path : Path
+        The file.
+    data : dict
+        Its parsed TOML.
+
+    Returns
+    -------
+    str or None
+    """
+    root = Path(path).resolve() == (SCENARIO_DIR / f"{ROOT}.toml").resolve()
+    base = data.get("base", None if root else ROOT)
+    if base is not None and not isinstance(base, str):
+        raise ValueError(f"scenario {Path(path).stem}: base must be a scenario's name or a .toml path, got {base!r}")
+    return base
+
+
 def check_keys(name: str, data: dict[str, Any]) -> None:
     """Raise ValueError for an unknown top-level key of a scenario file (with the closest known one)."""
-    from .parameters import did_you_mean
-
     known = ("base", "title", "source", "system", "stop_time", "rates", *BLOCKS, "disturbance", "regression")
     for key in data:
         if key not in known:
@@ -338,8 +417,6 @@ def required(instance: str) -> list[str]:
     """The parameters of ``instance`` a resolved scenario must set: all but the push (``[disturbance]``),
     the controller's gains (designed unless ``design_*`` is false) and its model of the plant (which
     follows the plant unless pinned)."""
-    from .parameters import parameters
-
     skip = set(DISTURBANCE_NAMES)
     if instance == "controller":
         skip |= {n for names in GAIN_NAMES.values() for n in names} | set(PLANT_MODEL_FIELDS)

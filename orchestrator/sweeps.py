@@ -250,7 +250,8 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
 
 
 # ----- region of attraction ---------------------------------------------------------------------
-def roa_map(scenario: Scenario, theta_b_deg, theta_p_deg, omega_b=(0.0,), omega_p=(0.0,), **run) -> np.ndarray:
+def roa_map(scenario: Scenario, theta_b_deg, theta_p_deg, omega_b=(0.0,), omega_p=(0.0,),
+            controller_model: str | None = None, **run) -> np.ndarray:
     """Region of attraction: balanced or not from every start of a grid (``acrobike roa``).
 
     Parameters
@@ -261,6 +262,8 @@ def roa_map(scenario: Scenario, theta_b_deg, theta_p_deg, omega_b=(0.0,), omega_
         The start angles [deg].
     omega_b, omega_p : sequence of float
         The start rates [rad/s].
+    controller_model : str, optional
+        ``nominal`` or ``exact`` (``Scenario.with_controller_model``); default: the scenario's own.
     **run
         client, scheduler, workers, progress, engine (see ``run_points``).
 
@@ -269,6 +272,7 @@ def roa_map(scenario: Scenario, theta_b_deg, theta_p_deg, omega_b=(0.0,), omega_
     numpy.ndarray
         A structured array, one row per start: the four start values, then ``evaluate``'s fields.
     """
+    scenario = scenario.with_controller_model(controller_model or scenario.controller_model)
     grid = [(tb, tp, wb, wp) for tb in theta_b_deg for tp in theta_p_deg for wb in omega_b for wp in omega_p]
     points = [tuple(f"{key}={float(v)!r}" for (_, key), v in zip(ROA_AXES, start, strict=True)) for start in grid]
     return _table([name for name, _ in ROA_AXES], grid, run_points(scenario, points, **run))
@@ -304,7 +308,8 @@ def scenario_value(scenario: Scenario, name: str) -> float:
 
 
 def sweep(scenario: Scenario, vary: dict[str, Sequence[float]] | None = None, monte_carlo: int = 0,
-          spread: dict[str, float] | None = None, seed: int = 0, **run) -> np.ndarray:
+          spread: dict[str, float] | None = None, seed: int = 0, controller_model: str | None = None,
+          **run) -> np.ndarray:
     """Parameter sweep and Monte Carlo on Dask (``acrobike sweep``).
 
     Parameters
@@ -319,6 +324,10 @@ def sweep(scenario: Scenario, vary: dict[str, Sequence[float]] | None = None, mo
         ``--set`` name → percent: each draw takes it uniformly within ±percent of the scenario's value.
     seed : int
         Seed of the draws.
+    controller_model : str, optional
+        ``nominal``: the controller's model stays the scenario's plant, so that the varied and drawn plant
+        parameters change the plant only (``Scenario.with_controller_model``); ``exact``: the controller is
+        redesigned for each plant. Default: nominal with ``spread``, else the scenario's own.
     **run
         client, scheduler, workers, progress, engine (see ``run_points``).
 
@@ -328,6 +337,7 @@ def sweep(scenario: Scenario, vary: dict[str, Sequence[float]] | None = None, mo
         A structured array, one row per run: the varied and drawn values, then ``evaluate``'s fields.
     """
     vary, spread = dict(vary or {}), dict(spread or {})
+    scenario = scenario.with_controller_model(controller_model or ("nominal" if spread else scenario.controller_model))
     if spread and not monte_carlo:
         raise ValueError("--spread needs --monte-carlo N")
     if not vary and not (monte_carlo and spread):
