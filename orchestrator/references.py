@@ -6,7 +6,8 @@ is cut from 0.1 ms to 25 µs (a plant stepped at 25 µs or less is unchanged), s
 reference differs from a co-simulation by integration error and coupling, not by a
 different experiment. A reference holds what the comparison reads: the time grid and the
 two angles (float32), compressed (``.npz``), under 2 MB for all scenarios. `make references`
-rewrites them, and the scenarios' resolved parameters (orchestrator/scenarios/resolved.json).
+rewrites them, the scenarios' resolved parameters (orchestrator/scenarios/resolved.json) and the
+reference of their keys in docs/scenarios.md.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from plant.tolerances import TIME_TOL
 
 from .direct import simulate_direct
 from .scenario import load_scenario, scenario_names, write_lock
+from .scenario_reference import write_doc
 
 REFERENCE_DIR = Path(__file__).resolve().parents[1] / "tests" / "reference"
 REFERENCE_SUBSTEP = 2.5e-5
@@ -112,9 +114,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=str(REFERENCE_DIR))
     parser.add_argument("names", nargs="*", help="scenarios (default: all)")
-    parser.add_argument("--no-traces", action="store_true", help="only the resolved parameters, no traces")
+    parser.add_argument("--no-traces", action="store_true",
+                        help="only the resolved parameters and docs/scenarios.md's reference, no traces")
     args = parser.parse_args(argv)
     print(write_lock())
+    print(write_doc())
     if args.no_traces:
         return 0
     for name in args.names or scenario_names():

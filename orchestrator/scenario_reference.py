@@ -71,8 +71,9 @@ def block_rows(instance: str, default: dict[str, Any]) -> list[str]:
         if (instance, name) in OPTIONS:
             names = ", ".join(f'`"{k}"` {c}' for k, c in OPTIONS[(instance, name)].items())
             description += f"; by name: {names}"
-        rows.append(f"| {key} | {v['unit'] or ''} | {bounds} | {shown(v['start'], v['unit'])} | "
-                    f"{shown(default.get(name), v['unit'])} | {description} |")
+        theirs = shown(default[name], v["unit"]) if name in default else "—"
+        rows.append(f"| {key} | {v['unit'] or ''} | {bounds} | {shown(v['start'], v['unit'])} | {theirs} | "
+                    f"{description} |")
     return rows
 
 

@@ -126,3 +126,14 @@ def test_the_cli_refuses_a_motor_section_in_an_ideal_file(tmp_path):
     path = _write(tmp_path, "bad", 'title = "x"\nbase = "fig4_24"\n[motor]\nV_batt = 12.0\n')
     result = acrobike("run", str(path), "--direct", "--out", str(tmp_path))
     assert result.returncode == 2 and "has no motor" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_the_reference_in_docs_scenarios_md_is_current():
+    """`make references` (orchestrator.scenario_reference) rewrites it from the declarations."""
+    from orchestrator.scenario_reference import BEGIN, DOC_PATH, updated
+
+    text = DOC_PATH.read_text(encoding="utf-8")
+    assert updated(text) == text, "docs/scenarios.md's reference is stale: `make references` rewrites it"
+    reference = text.split(BEGIN, 1)[1]
+    assert "| `theta_b0`, `theta_b0_deg` | rad |" in reference and reference.count("\n| `") >= 100
+    assert '`"learned_throw"` 6' in reference
