@@ -96,3 +96,12 @@ def test_the_run_json_records_the_files_their_hashes_and_the_lqr_designs():
     assert info["scenario_files"][0]["sha256"] == hashlib.sha256(files[0].read_bytes()).hexdigest()
     assert info["controller_model"] == "exact"
     assert np.allclose(info["lqr"]["lqr"]["K"], K_EQ_4_16, atol=0.005)
+
+
+def test_run_with_a_nominal_controller_records_it(tmp_path):
+    result = acrobike("run", "fig4_04_1khz", "--direct", "--stop-time", "0.2", "--set", "plant.m_p=5.5",
+                      "--controller-model", "nominal", "--out", str(tmp_path))
+    assert result.returncode == 0, result.stderr
+    info = json.loads((tmp_path / "fig4_04_1khz.json").read_text())
+    assert info["controller_model"] == "nominal" and info["set"] == ["plant.m_p=5.5"]
+    assert np.allclose(info["lqr"]["lqr"]["K"], K_EQ_4_16, atol=0.005)
