@@ -115,10 +115,11 @@ def cases(base: str = BASE) -> list[Case]:
     motor = load_scenario("swingup_motor")
     motor.stop_time = STOP_TIME
     every = [_start(*s) for s in STARTS]
+    fixed = scenario.with_controller_model("nominal")   # one controller, designed for Table 2.1's plant
     return [
         Case("nominal", scenario, every),
-        Case("model ±10 %", scenario, _model_points(scenario, 0.10, rng)),
-        Case("model ±20 %", scenario, _model_points(scenario, 0.20, rng)),
+        Case("model ±10 %", fixed, _model_points(scenario, 0.10, rng)),
+        Case("model ±20 %", fixed, _model_points(scenario, 0.20, rng)),
         Case("sensors", sensed, [(*start, *realistic, f"sensors.seed={i + 1}")
                                  for i, start in enumerate(_drawn_starts(rng))]),
         Case("delay", sensed, [(*start, f"sensors.delay={int(d)}")
@@ -130,7 +131,7 @@ def cases(base: str = BASE) -> list[Case]:
 
 
 def score(controller, client=None, scheduler: str | None = None, workers: int | None = None,
-          progress: bool | None = None) -> dict:
+          progress: bool | None = None, limit: int | None = None) -> dict:
     """Run every case with ``controller`` and score each category.
 
     Parameters
@@ -145,6 +146,8 @@ def score(controller, client=None, scheduler: str | None = None, workers: int | 
     workers : int, optional
     progress : bool, optional
         A bar on stderr per category (default: on a terminal).
+    limit : int, optional
+        Only the first ``limit`` runs of each category: a quick look, not the benchmark's score.
 
     Returns
     -------
@@ -159,14 +162,15 @@ def score(controller, client=None, scheduler: str | None = None, workers: int | 
         raise ValueError(f"unknown controller {controller!r}: a built-in strategy ({', '.join(BUILT_IN)}), "
                          "FILE.fmu or FILE.py:Class")
     result = {"controller": str(controller), "draws": DRAWS, "seed": SEED, "stop_time": STOP_TIME,
-              "categories": {}}
+              "limit": limit, "categories": {}}
     with Cluster(scheduler, workers) if client is None else contextlib.nullcontext(client) as client:
         for case in cases():
+            points = case.points[:limit] if limit else case.points
             if built_in is not None:
-                points = [(*built_in, *p) for p in case.points]
+                points = [(*built_in, *p) for p in points]
                 rows = run_points(case.scenario, points, client=client, progress=progress)
             else:
-                rows = run_points(case.scenario, case.points, client=client, progress=progress, controller=controller)
+                rows = run_points(case.scenario, points, client=client, progress=progress, controller=controller)
             up = int(sum(is_up(r) for r in rows))
             result["categories"][case.category] = {"runs": len(rows), "up": up,
                                                    "balanced": int(sum(r["balanced"] for r in rows)),
