@@ -83,12 +83,10 @@ def _drawn_starts(rng: np.random.Generator) -> list[tuple[str, ...]]:
 
 
 def _model_points(scenario: Scenario, spread: float, rng: np.random.Generator) -> list[tuple[str, ...]]:
-    """Plants drawn within ±spread of the scenario's, the controller's model pinned at the scenario's plant."""
+    """Plants drawn within ±spread of the scenario's (whose controller's model is pinned)."""
     nominal = {name: float(scenario.params["plant"][name]) for name in MODEL_FIELDS}
-    pinned = tuple(f"controller.{name}={value!r}" for name, value in nominal.items())
     factors = rng.uniform(1.0 - spread, 1.0 + spread, (DRAWS, len(MODEL_FIELDS)))
-    return [(*start, *pinned, *(f"plant.{name}={float(nominal[name] * f)!r}" for name, f in zip(MODEL_FIELDS, row,
-                                                                                          strict=True)))
+    return [(*start, *(f"plant.{name}={float(nominal[name] * f)!r}" for name, f in zip(MODEL_FIELDS, row, strict=True)))
             for start, row in zip(_drawn_starts(rng), factors, strict=True)]
 
 
