@@ -5,6 +5,8 @@ the right (heights as in Eq. 3.2c-d; the figure's text does not fix the side). T
 hangs from the frame's top at θp relative to it: its rod reaches r_p, where its mass is drawn. Both
 stops are drawn: the frame's ±θb_lim from the ground joint, and the pendulum's ±θp_lim from the frame,
 turning with it. Beside them: the time, a bar of the joint torque and the Supervisor's mode.
+The stretches where nothing moves (the drawing, the torque bar and the mode stay as they are for
+``QUIET_WINDOW`` seconds) play ``QUIET_SPEED`` times faster, the speed shown on the frame.
 """
 
 from __future__ import annotations
@@ -23,6 +25,19 @@ from .recording import write_atomically
 MODE_NAMES = {0: "", MODE_SWING_UP_1: "swing-up", MODE_SWING_UP_2: "swing-up, law 2", MODE_BALANCE: "balance (LQR)"}
 #: frames per second of the animation
 FPS = 25
+#: the written frame: size [in] and resolution [dots per inch]
+FIGSIZE = (6.4, 4.0)
+DPI = 100
+#: font sizes [pt] of the time, the mode and the speed, and of the title, the torque bar's and the legend's
+FONTSIZE = 10.0
+SMALL_FONTSIZE = 8.0
+#: how much faster a quiet stretch plays
+QUIET_SPEED = 4.0
+#: a stretch is quiet when over this long [s] both angles move less than QUIET_ANGLE_DEG, the torque less
+#: than QUIET_TORQUE of the full bar and the mode not at all; the last such stretch plays in real time
+QUIET_WINDOW = 1.0
+QUIET_ANGLE_DEG = 0.2
+QUIET_TORQUE = 0.02
 
 
 def default_suffix() -> str:
@@ -30,10 +45,80 @@ def default_suffix() -> str:
     return ".mp4" if shutil.which("ffmpeg") else ".gif"
 
 
-def _frames(time: np.ndarray, fps: float) -> np.ndarray:
-    """The row indices nearest to t = 0, 1/fps, 2/fps, … up to the end."""
-    instants = np.arange(time[0], time[-1] + 0.5 / fps, 1.0 / fps)
-    return np.unique(np.clip(np.searchsorted(time, instants), 0, len(time) - 1))
+def text_px(fontsize: float, dpi: float = DPI) -> float:
+    """The height of text of ``fontsize`` points in a frame written at ``dpi``, in pixels."""
+    return fontsize * dpi / 72.0
+
+
+def _moving(rows: np.ndarray, tau_scale: float) -> list[np.ndarray]:
+    """The signals that move the drawing, each scaled so that a change of 1 is a visible one."""
+    names = rows.dtype.names
+    signals = [rows["theta_b_deg"] / QUIET_ANGLE_DEG, rows["theta_p_deg"] / QUIET_ANGLE_DEG]
+    if "tau" in names:
+        signals.append(rows["tau"] / (QUIET_TORQUE * tau_scale))
+    if "mode" in names:
+        signals.append(rows["mode"].astype(float))
+    return signals
+
+
+def is_quiet(rows: np.ndarray, start: float, tau_scale: float = 1.0, window: float = QUIET_WINDOW) -> bool:
+    """Whether nothing moves visibly from ``start`` for ``window`` seconds; False for a stretch the trace ends in.
+
+    Parameters
+    ----------
+    rows : numpy.ndarray
+        The trace: time, theta_b_deg, theta_p_deg; tau and mode when present.
+    start : float
+        The stretch's first instant [s].
+    tau_scale : float
+        The torque of the full bar [N m].
+    window : float
+        The stretch's length [s].
+
+    Returns
+    -------
+    bool
+    """
+    time = rows["time"]
+    if start + window > time[-1]:
+        return False
+    i, j = np.searchsorted(time, [start, start + window])
+    part = rows[i:j + 1]
+    return len(part) > 1 and all(np.ptp(s) < 1.0 for s in _moving(part, tau_scale))
+
+
+def schedule(rows: np.ndarray, fps: float = FPS, quiet_speed: float = QUIET_SPEED,
+             tau_scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """The rows to draw and the speed of each frame: one frame per 1/fps s of the trace (real time), per
+    quiet_speed/fps s where the trace is quiet (``is_quiet``).
+
+    Parameters
+    ----------
+    rows : numpy.ndarray
+        The trace.
+    fps : float
+        Frames per second.
+    quiet_speed : float
+        The speed of the quiet stretches; 1 plays everything in real time.
+    tau_scale : float
+        The torque of the full bar [N m].
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Row indices (each drawn once, in order) and the speed at each (1 or quiet_speed).
+    """
+    time = rows["time"]
+    frames, speeds = [], []
+    t = float(time[0])
+    while t <= time[-1] + 0.5 / fps:
+        i = int(min(np.searchsorted(time, t), len(time) - 1))
+        speed = quiet_speed if quiet_speed > 1.0 and is_quiet(rows, t, tau_scale) else 1.0
+        if not frames or i != frames[-1]:
+            frames.append(i)
+            speeds.append(speed)
+        t += speed / fps
+    return np.array(frames), np.array(speeds)
 
 
 def _write_gif(fig, draw, frames, fps: float, path: Path) -> None:
@@ -50,7 +135,7 @@ def _write_gif(fig, draw, frames, fps: float, path: Path) -> None:
 
 
 def animate(rows: np.ndarray, path: Path, params: PlantParams | None = None, title: str = "",
-            fps: float = FPS) -> Path:
+            fps: float = FPS, quiet_speed: float = QUIET_SPEED) -> Path:
     """Write an animation of a trace.
 
     Parameters
@@ -66,6 +151,8 @@ def animate(rows: np.ndarray, path: Path, params: PlantParams | None = None, tit
         A line above the drawing.
     fps : float
         Frames per second, one per 1/fps s of the trace (real time).
+    quiet_speed : float
+        How much faster the quiet stretches play (``schedule``); 1: all in real time.
 
     Returns
     -------
@@ -88,6 +175,51 @@ def animate(rows: np.ndarray, path: Path, params: PlantParams | None = None, tit
         raise ValueError(f"an animation is a .gif or an .mp4, got {path.name!r}")
     if path.suffix == ".mp4" and not shutil.which("ffmpeg"):
         raise ValueError("an .mp4 needs ffmpeg on the PATH; write a .gif instead")
+    fig, draw, tau_scale = scene(rows, params, title)
+    frames, speeds = schedule(rows, fps, quiet_speed, tau_scale)
+    speed_of = dict(zip(frames.tolist(), speeds.tolist(), strict=True))
+
+    def draw_at(i):
+        return draw(i, speed_of[i])
+
+    def write(tmp: Path) -> None:
+        if path.suffix == ".gif":
+            _write_gif(fig, draw_at, frames, fps, tmp)
+        else:
+            FuncAnimation(fig, draw_at, frames=frames, blit=False).save(tmp, writer=FFMpegWriter(fps=fps))
+
+    try:
+        return write_atomically(path, write)
+    finally:
+        plt.close(fig)
+
+
+def scene(rows: np.ndarray, params: PlantParams | None = None, title: str = ""):
+    """The animation's figure and a function drawing a row on it.
+
+    Parameters
+    ----------
+    rows : numpy.ndarray
+        The trace (``animate``).
+    params : PlantParams, optional
+        The geometry and the stops; Table 2.1 when None.
+    title : str
+        A line above the drawing.
+
+    Returns
+    -------
+    (matplotlib.figure.Figure, callable, float)
+        The figure (``FIGSIZE`` at ``DPI``), ``draw(i, speed)`` drawing row i with the speed it plays at,
+        and the torque of the full bar [N m].
+
+    Raises
+    ------
+    ValueError
+        Rows without time and angles.
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+
     names = rows.dtype.names or ()
     if not {"time", "theta_b_deg", "theta_p_deg"} <= set(names) or len(rows) == 0:
         raise ValueError("the trace needs time, theta_b_deg and theta_p_deg")
@@ -99,15 +231,15 @@ def animate(rows: np.ndarray, path: Path, params: PlantParams | None = None, tit
     tau_scale = max(float(np.max(np.abs(tau))), 1e-9) if tau is not None else 1.0
 
     reach = p.l + p.r_p
-    fig, ax = plt.subplots(figsize=(5.0, 3.2), dpi=72)
-    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.02, top=0.9 if title else 0.98)
+    fig, ax = plt.subplots(figsize=FIGSIZE, dpi=DPI)
+    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.02, top=0.92 if title else 0.98)
     ax.set_xlim(-1.15 * reach, 1.15 * reach)
-    ax.set_ylim(-0.1 * reach, 1.25 * reach)
+    ax.set_ylim(-0.3 * reach, 1.25 * reach)
     ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])
     if title:
-        ax.set_title(title, fontsize=8)
+        ax.set_title(title, fontsize=SMALL_FONTSIZE)
     ax.axhline(0.0, color="0.3", lw=2)
     for side in (-1.0, 1.0):   # the frame's stops, from the ground joint
         a = side * p.theta_b_lim
@@ -116,14 +248,20 @@ def animate(rows: np.ndarray, path: Path, params: PlantParams | None = None, tit
     rod_line, = ax.plot([], [], color="tab:orange", lw=2)
     bob, = ax.plot([], [], "o", color="tab:orange", ms=10)
     stop_lines = [ax.plot([], [], color="tab:red", ls=":", lw=1)[0] for _ in range(2)]
-    clock = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=9)
-    mode_text = ax.text(0.98, 0.97, "", transform=ax.transAxes, va="top", ha="right", fontsize=9)
+    ax.legend([Line2D([], [], color="0.6", ls="--", lw=1), Line2D([], [], color="tab:red", ls=":", lw=1)],
+              [f"bicycle's stops ±{math.degrees(p.theta_b_lim):g}°",
+               f"pendulum's stops ±{math.degrees(p.theta_p_lim):g}° (on the frame)"],
+              loc="lower center", ncol=2, fontsize=SMALL_FONTSIZE, frameon=False)
+    clock = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=FONTSIZE)
+    mode_text = ax.text(0.98, 0.97, "", transform=ax.transAxes, va="top", ha="right", fontsize=FONTSIZE)
+    speed_text = ax.text(0.98, 0.86, "", transform=ax.transAxes, va="top", ha="right", fontsize=FONTSIZE,
+                         fontweight="bold", color="tab:purple")
     ax.plot([-0.5 * reach, 0.5 * reach], [1.15 * reach] * 2, color="0.85", lw=6)   # the torque bar's track
     bar, = ax.plot([], [], color="tab:green", lw=6)
     ax.text(0.0, 1.19 * reach, f"τ (full bar {tau_scale:.0f} N m)" if tau is not None else "",
-            ha="center", fontsize=7)
+            ha="center", fontsize=SMALL_FONTSIZE)
 
-    def draw(i):
+    def draw(i, speed=1.0):
         top = (p.l * math.sin(tb[i]), p.l * math.cos(tb[i]))
         absolute = tb[i] + tp[i]
         mass = (top[0] + p.r_p * math.sin(absolute), top[1] + p.r_p * math.cos(absolute))
@@ -134,21 +272,11 @@ def animate(rows: np.ndarray, path: Path, params: PlantParams | None = None, tit
             a = tb[i] + side * p.theta_p_lim
             line.set_data([top[0], top[0] + 1.2 * p.r_p * math.sin(a)], [top[1], top[1] + 1.2 * p.r_p * math.cos(a)])
         clock.set_text(f"t = {time[i]:.2f} s")
+        speed_text.set_text(f"×{speed:g}" if speed != 1.0 else "")
         if mode is not None:
             mode_text.set_text(MODE_NAMES.get(int(mode[i]), f"mode {int(mode[i])}"))
         if tau is not None:
             bar.set_data([0.0, 0.5 * reach * tau[i] / tau_scale], [1.15 * reach] * 2)
-        return frame_line, rod_line, bob, *stop_lines, clock, mode_text, bar
+        return frame_line, rod_line, bob, *stop_lines, clock, mode_text, speed_text, bar
 
-    frames = _frames(time, fps)
-
-    def write(tmp: Path) -> None:
-        if path.suffix == ".gif":
-            _write_gif(fig, draw, frames, fps, tmp)
-        else:
-            FuncAnimation(fig, draw, frames=frames, blit=False).save(tmp, writer=FFMpegWriter(fps=fps))
-
-    try:
-        return write_atomically(path, write)
-    finally:
-        plt.close(fig)
+    return fig, draw, tau_scale

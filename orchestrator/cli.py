@@ -61,7 +61,7 @@ def _cmd_list(args) -> int:
 
 
 def _cmd_run(args) -> int:
-    from .plotting import plot_trace
+    from .plotting import plot_trace, run_title
     from .recording import write_csv
     from .run import simulate
     from .scenario import load_scenario
@@ -102,7 +102,8 @@ def _cmd_run(args) -> int:
         system += f" (OMSimulator: {write_omsimulator_script(ssp).name})"
     print(f"trace: {csv}, {sidecar.name}{system}")
     if args.plot:
-        png = plot_trace(rows, out / f"{stem}.png", f"{scenario.name}: {scenario.title}")
+        png = plot_trace(rows, out / f"{stem}.png", run_title(scenario.name, scenario.title, args.set or [], args.tag),
+                         scenario.to_setup().plant)
         print(f"plot: {png}")
     if args.animate:
         from .animation import animate, default_suffix
@@ -130,11 +131,9 @@ def _cmd_animate(args) -> int:
 
 
 def _cmd_plot(args) -> int:
-    from .plotting import plot_trace
-    from .recording import read_result
+    from .plotting import plot_csvs
 
-    rows = read_result(Path(args.csv))
-    png = plot_trace(rows, Path(args.csv).with_suffix(".png"), Path(args.csv).stem)
+    png = plot_csvs([Path(c) for c in args.csv], Path(args.out) if args.out else None)
     print(f"plot: {png}")
     return 0
 
@@ -212,7 +211,7 @@ def _cmd_sweep(args) -> int:
     out = Path(args.out)
     motor = "motor" in scenario.instances
     sweeps.write_table(out / "sweep.csv", table, drop=lambda n: n == "peak_i_a" and not motor)
-    png = sweeps.plot_sweep(table, list(vary), out / "sweep.png", scenario.name)
+    png = sweeps.plot_sweep(table, list(vary), out / "sweep.png", scenario.name, spread=spread)
     print(sweeps.summary_line(table))
     print(f"table: {out / 'sweep.csv'}" + (f", plot: {png}" if png else ""))
     return 0
@@ -293,8 +292,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--progress", action="store_true", help="a progress bar also when stderr is not a terminal")
     p.set_defaults(func=_cmd_run)
     p = sub.add_parser("plot", help="plot a CSV trace written by `run`, or another FMI tool's result CSV with the "
-                                    "FMUs' variable names (angles in rad)")
-    p.add_argument("csv")
+                                    "FMUs' variable names (angles in rad); several are overlaid")
+    p.add_argument("csv", nargs="+", help="one trace, or several to compare: each named by its NAME.json "
+                                          "(scenario, --tag, --set) or its file name")
+    p.add_argument("--out", help="the image (default: A.png beside the first trace, A_vs_B.png for several)")
     p.set_defaults(func=_cmd_plot)
     p = sub.add_parser("animate", help="animate a CSV trace (bicycle, pendulum, stops, torque, mode) as a GIF, "
                                        "or an MP4 when ffmpeg is present")

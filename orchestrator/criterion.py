@@ -2,7 +2,8 @@
 
 A run counts as *balanced* when, over its last ``BALANCE_WINDOW`` seconds, both angles stay within
 ``BALANCE_ANGLE_DEG`` of upright and both rates within ``BALANCE_RATE``; ``time_to_balance`` is the
-first output instant from which that holds to the end of the run. ``observe`` takes the output rows
+first output instant from which that holds to the end of the run, NaN for a run that is not balanced
+(one that settles less than ``BALANCE_WINDOW`` before its end included). ``observe`` takes the output rows
 one by one, ``verdict`` gives the run's numbers; both are kernels (plant.kernel).
 """
 
@@ -68,7 +69,8 @@ def verdict(ev, criterion, result):
     """Write the run's numbers (``FIELDS``) into ``result``."""
     ttb, peak_tau, peak_i, final_b, final_p, late_b, late_p, t_last = ev
     result[0] = 1.0 if not math.isnan(ttb) and ttb <= t_last - criterion[2] + TIME_TOL else 0.0
-    result[1], result[2], result[3], result[4], result[5] = ttb, peak_tau, peak_i, final_b, final_p
+    result[1] = ttb if result[0] == 1.0 else math.nan
+    result[2], result[3], result[4], result[5] = peak_tau, peak_i, final_b, final_p
     result[6], result[7] = late_b, late_p
 
 

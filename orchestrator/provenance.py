@@ -44,6 +44,8 @@ def describe(scenario: Scenario, assignments: list[str], direct: bool, fmu_dir: 
         for instance in scenario.instances:
             name = INSTANCE_FMUS[instance]
             fmus[name] = read_model_description(str(Path(fmu_dir) / f"{name}.fmu")).guid
+    from .recording import column_units
+
     return {
         "scenario": scenario.name,
         "title": scenario.title,
@@ -51,6 +53,7 @@ def describe(scenario: Scenario, assignments: list[str], direct: bool, fmu_dir: 
         "stop_time": scenario.stop_time,
         "rates": dataclasses.asdict(scenario.rates),
         "disturbance": dataclasses.asdict(scenario.disturbance),
+        "units": column_units("motor" in scenario.instances),
         "path": "direct" if direct else "fmus",
         "fmus": fmus,
         "versions": {p: _version(p) for p in PACKAGES},

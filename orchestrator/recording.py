@@ -10,6 +10,27 @@ from pathlib import Path
 import numpy as np
 
 MOTOR_COLUMNS = ("i_a", "v_a")
+#: The unit of each column a trace may have (NAME.json's ``units``): SI, angles in degrees, mode and the
+#: at-limit flags without a unit ("1").
+UNITS = {"time": "s", "theta_b_deg": "deg", "theta_p_deg": "deg", "omega_b": "rad/s", "omega_p": "rad/s",
+         "tau": "N m", "tau_ref": "N m", "tau_d": "N m", "mode": "1", "at_limit_b": "1", "at_limit_p": "1",
+         "i_a": "A", "v_a": "V"}
+
+
+def column_units(with_motor: bool) -> dict[str, str]:
+    """The units of a trace's CSV columns, as NAME.json records them.
+
+    Parameters
+    ----------
+    with_motor : bool
+        Whether the trace has the drive's columns (i_a, v_a).
+
+    Returns
+    -------
+    dict
+        Column name → unit.
+    """
+    return {n: u for n, u in UNITS.items() if with_motor or n not in MOTOR_COLUMNS}
 
 
 def columns(rows: np.ndarray, with_motor: bool) -> list[str]:

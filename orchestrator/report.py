@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 import os
 import sys
-import textwrap
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -400,34 +399,17 @@ def scenario_lines(name: str, rows: np.ndarray, twin_rows: np.ndarray | None) ->
 
 
 def _plot_figure(name: str, rows: np.ndarray, twin_rows: np.ndarray | None, folder: Path = FIGURES) -> Path:
-    """Angles, torque and mode of the scenario, its 1 kHz twin dashed; a small PNG."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """Angles, torque and mode of the scenario, its 1 kHz twin dashed (plotting.plot_runs); a small PNG."""
+    from .plotting import Trace, plot_runs
 
     scenario = load_scenario(name)
-    fig, axes = plt.subplots(3, 1, sharex=True, figsize=(6.4, 5.0), constrained_layout=True)
-    runs = [(rows, "-", _period_text(scenario))] + ([(twin_rows, "--", "1 kHz")] if twin_rows is not None else [])
-    for r, style, tag in runs:
-        axes[0].plot(r["time"], r["theta_b_deg"], style, color="C0", lw=1, label=rf"$\theta_b$ {tag}")
-        axes[0].plot(r["time"], r["theta_p_deg"], style, color="C1", lw=1, label=rf"$\theta_p$ {tag}")
-        axes[1].plot(r["time"], r["tau"], style, color="C2", lw=1, label=rf"$\tau$ {tag}")
-        axes[2].step(r["time"], r["mode"], style, color="C3", lw=1, where="post", label=tag)
-    axes[0].set_ylabel("angle [deg]")
-    axes[1].set_ylabel("torque [N m]")
-    axes[2].set_ylabel("mode")
-    axes[2].set_yticks([1, 2, 3], ["swing-up", "Lai 2", "LQR"])
-    axes[2].set_xlabel("time [s]")
-    for ax in axes:
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="upper right", fontsize=6, ncol=2)
-    fig.suptitle(textwrap.fill(f"{name}: {scenario.title}", 100), fontsize=7)
+    plant = scenario.to_setup().plant
+    traces = [Trace(rows, _period_text(scenario), plant)]
+    if twin_rows is not None:
+        traces.append(Trace(twin_rows, "1 kHz", load_scenario(twin_of(name)).to_setup().plant))
     folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"{name}.png"
-    fig.savefig(path, dpi=72)
-    plt.close(fig)
-    return path
+    return plot_runs(traces, folder / f"{name}.png", f"{name}: {scenario.title}", figsize=(6.4, 5.0), dpi=72,
+                     fontsize=6)
 
 
 # ----- the period-halving check and the sat2 readings -------------------------------------------

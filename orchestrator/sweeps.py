@@ -72,7 +72,7 @@ def time_to_balance(rows: np.ndarray) -> float:
     return evaluate(rows)["time_to_balance"]
 
 
-def evaluate(rows: np.ndarray) -> dict[str, float]:
+def evaluate(rows: np.ndarray, with_motor: bool | None = None) -> dict[str, float]:
     """The numbers of one run, as the sweeps record them: the batch engine's criterion (orchestrator.criterion)
     applied to its rows.
 
@@ -80,22 +80,28 @@ def evaluate(rows: np.ndarray) -> dict[str, float]:
     ----------
     rows : numpy.ndarray
         ``simulate``'s rows.
+    with_motor : bool, optional
+        Whether the run had the drive; default: whether the rows have a current that is not all zero.
 
     Returns
     -------
     dict
         balanced (1 when both angles stay within 0.05° and both rates within 0.01 rad/s over the last
-        0.5 s), time_to_balance [s] (NaN if it does not), peak_tau [N m], peak_i_a [A], the final
-        angles [deg], the largest |θb| and |θp| over the last 0.5 s (late_*, deg, wrapped), error (0).
+        0.5 s), time_to_balance [s] (NaN if it does not), peak_tau [N m], peak_i_a [A] (NaN without the
+        drive), the final angles [deg], the largest |θb| and |θp| over the last 0.5 s (late_*,
+        deg, wrapped), error (0).
     """
     ev = criterion.start()
     late_from = criterion.late_from(float(rows["time"][-1]), CRITERION)
-    columns = ("time", "theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau", "i_a")
-    for row in zip(*(rows[c].tolist() for c in columns), strict=True):
+    columns = ("time", "theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau")
+    current = rows["i_a"].tolist() if "i_a" in rows.dtype.names else [0.0] * len(rows)
+    for row in zip(*(rows[c].tolist() for c in columns), current, strict=True):
         ev = criterion.observe(ev, *row, late_from, CRITERION)
     result = np.zeros(len(criterion.FIELDS))
     criterion.verdict(ev, CRITERION, result)
     numbers = {name: float(v) for name, v in zip(criterion.FIELDS, result.tolist(), strict=True)}
+    if not (with_motor if with_motor is not None else any(current)):
+        numbers["peak_i_a"] = math.nan
     return numbers | {"balanced": int(numbers["balanced"]), "error": 0}
 
 
@@ -271,7 +277,8 @@ def roa_map(scenario: Scenario, theta_b_deg, theta_p_deg, omega_b=(0.0,), omega_
     """
     grid = [(tb, tp, wb, wp) for tb in theta_b_deg for tp in theta_p_deg for wb in omega_b for wp in omega_p]
     points = [tuple(f"{key}={float(v)!r}" for (_, key), v in zip(ROA_AXES, start, strict=True)) for start in grid]
-    return _table([name for name, _ in ROA_AXES], grid, run_points(scenario, points, **run))
+    return without_drive_current(scenario, _table([name for name, _ in ROA_AXES], grid,
+                                                  run_points(scenario, points, **run)))
 
 
 # ----- parameter sweeps and Monte Carlo ---------------------------------------------------------
@@ -342,7 +349,26 @@ def sweep(scenario: Scenario, vary: dict[str, Sequence[float]] | None = None, mo
     centres = {name: scenario_value(scenario, name) for name in spread}
     rows = [g + drawn for g in grid for drawn in monte_carlo_draws(centres, spread, max(1, monte_carlo), rng)]
     points = [tuple(f"{n}={float(v)!r}" for n, v in zip(names, row, strict=True)) for row in rows]
-    return _table(names, rows, run_points(scenario, points, **run))
+    return without_drive_current(scenario, _table(names, rows, run_points(scenario, points, **run)))
+
+
+def without_drive_current(scenario: Scenario, table: np.ndarray) -> np.ndarray:
+    """The table with ``peak_i_a`` NaN when the scenario's system has no drive (it has no current).
+
+    Parameters
+    ----------
+    scenario : Scenario
+    table : ndarray
+        A sweep's or map's table.
+
+    Returns
+    -------
+    ndarray
+        ``table``, changed in place.
+    """
+    if "motor" not in scenario.instances and "peak_i_a" in (table.dtype.names or ()):
+        table["peak_i_a"] = np.nan
+    return table
 
 
 def monte_carlo_draws(centres: dict[str, float], spread: dict[str, float], count: int,
@@ -485,9 +511,10 @@ def plot_roa(table: np.ndarray, path, title: str = "", box_deg: tuple[float, flo
     return path
 
 
-def plot_sweep(table: np.ndarray, varied: list[str], path, title: str = ""):
-    """One varied name: the success fraction (over the Monte Carlo draws) against it; two: a map of it.
-    Returns the path, or None for any other number of varied names.
+def plot_sweep(table: np.ndarray, varied: list[str], path, title: str = "", spread: dict[str, float] | None = None):
+    """The sweep's plot: for a grid of one varied name the balanced fraction (over the Monte Carlo draws) against
+    it, of two a map of it, of more the fraction against each; then, for each spread name, every run's outcome
+    against its drawn value. The title gives N and the spreads.
 
     Parameters
     ----------
@@ -498,35 +525,98 @@ def plot_sweep(table: np.ndarray, varied: list[str], path, title: str = ""):
     path : Path
         The PNG to write.
     title : str
+        The scenario, first in the title.
+    spread : dict, optional
+        The spread names and their percentages (``sweep``'s ``spread``); default: the table's other inputs,
+        without their percentages.
 
     Returns
     -------
-    Path or None
+    Path
     """
-    if len(varied) not in (1, 2):
-        return None
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    cols = [v.replace(".", "_") for v in varied]
-    keys = np.unique(np.column_stack([table[c] for c in cols]), axis=0)
-    frac = np.array([np.mean(table["balanced"][np.all(np.column_stack([table[c] for c in cols]) == k, axis=1)])
-                     for k in keys])
-    fig, ax = plt.subplots(figsize=(6, 4.2), constrained_layout=True)
-    if len(varied) == 1:
-        ax.plot(keys[:, 0], frac, "o-")
-        ax.set_xlabel(varied[0])
-        ax.set_ylabel("balanced fraction")
-        ax.set_ylim(-0.05, 1.05)
+    inputs = list(table.dtype.names[: table.dtype.names.index("balanced")])
+    varied_cols = [v.replace(".", "_") for v in varied]
+    if spread is None:
+        spread = {n.replace("_", ".", 1): math.nan for n in inputs if n not in varied_cols}
+    grid_panels = 1 if len(varied) in (1, 2) else len(varied)
+    height = 1.4 + 3.0 * grid_panels + 2.2 * len(spread)
+    fig, axes = plt.subplots(grid_panels + len(spread), 1, figsize=(6.4, height), constrained_layout=True,
+                             squeeze=False)
+    axes = list(axes[:, 0])
+    if len(varied) == 2:
+        _plot_grid_map(fig, axes[0], table, varied)
     else:
-        sc = ax.scatter(keys[:, 0], keys[:, 1], c=frac, cmap="viridis", vmin=0.0, vmax=1.0, s=40, marker="s")
-        fig.colorbar(sc, ax=ax, label="balanced fraction")
-        ax.set_xlabel(varied[0])
-        ax.set_ylabel(varied[1])
-    ax.grid(True, alpha=0.3)
-    ax.set_title(title, fontsize=8)
+        for ax, name in zip(axes, varied, strict=False):
+            _plot_fraction(ax, table, name)
+    for ax, name in zip(axes[grid_panels:], spread, strict=True):
+        _plot_outcomes(ax, table, name)
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(sweep_title(table, title, spread), fontsize=9)
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
+
+
+def sweep_title(table: np.ndarray, scenario: str, spread: dict[str, float]) -> str:
+    """The sweep plot's title: the scenario, N, how many balanced, and the spreads (±P %)."""
+    balanced = int(np.sum(table["balanced"]))
+    text = f"{scenario}: N = {len(table)} runs, {balanced} balanced ({100 * success_fraction(table):.0f} %)"
+    spreads = [name if math.isnan(p) else f"{name} ±{p:g} %" for name, p in spread.items()]
+    return text + ("\nuniform spread: " + ", ".join(spreads) if spreads else "")
+
+
+def axis_label(name: str) -> str:
+    """A ``--set`` name with its unit, for an axis: ``plant.m_p [kg]``, ``plant.theta_b0_deg [deg]``."""
+    unit = ""
+    instance, _, key = name.partition(".")
+    with contextlib.suppress(ValueError, KeyError):
+        if instance == "disturbance":
+            unit = "N m" if disturbance_field(key) == "magnitude" else "s"
+        else:
+            base, in_deg = si_name(instance, key)
+            unit = "deg" if in_deg else parameters(instance)[base]["unit"] or ""
+    return f"{name} [{unit}]" if unit and unit != "1" else name
+
+
+def _column(table: np.ndarray, name: str) -> np.ndarray:
+    return table[name.replace(".", "_")]
+
+
+def _plot_fraction(ax, table: np.ndarray, name: str) -> None:
+    """The balanced fraction of the runs at each value of ``name``."""
+    values = _column(table, name)
+    keys = np.unique(values)
+    ax.plot(keys, [np.mean(table["balanced"][values == k]) for k in keys], "o-")
+    ax.set_xlabel(axis_label(name))
+    ax.set_ylabel("balanced fraction")
+    ax.set_ylim(-0.05, 1.05)
+
+
+def _plot_grid_map(fig, ax, table: np.ndarray, varied: list[str]) -> None:
+    """The balanced fraction over a grid of two names, as coloured squares."""
+    cols = np.column_stack([_column(table, v) for v in varied])
+    keys = np.unique(cols, axis=0)
+    frac = np.array([np.mean(table["balanced"][np.all(cols == k, axis=1)]) for k in keys])
+    sc = ax.scatter(keys[:, 0], keys[:, 1], c=frac, cmap="viridis", vmin=0.0, vmax=1.0, s=40, marker="s")
+    fig.colorbar(sc, ax=ax, label="balanced fraction")
+    ax.set_xlabel(axis_label(varied[0]))
+    ax.set_ylabel(axis_label(varied[1]))
+
+
+def _plot_outcomes(ax, table: np.ndarray, name: str) -> None:
+    """Each run's outcome (balanced or not, spread a little apart) against its drawn value of ``name``."""
+    values = _column(table, name)
+    ok = table["balanced"] == 1
+    jitter = np.random.default_rng(0).uniform(-0.12, 0.12, len(table))
+    ax.scatter(values[ok], 1.0 + jitter[ok], s=12, color="C2", label=f"balanced ({int(ok.sum())})")
+    ax.scatter(values[~ok], jitter[~ok], s=12, marker="x", color="C3", label=f"not balanced ({int((~ok).sum())})")
+    ax.set_yticks([0.0, 1.0], ["not balanced", "balanced"])
+    ax.set_ylim(-0.4, 1.4)
+    ax.set_xlabel(axis_label(name) + ", drawn")
+    ax.legend(loc="center right", fontsize=7)

@@ -78,3 +78,59 @@ def test_run_animate_and_animate_a_result(tmp_path, capsys):
     assert main(["animate", str(tmp_path / "other.csv")]) == 0
     assert "Table 2.1" in capsys.readouterr().err and sidecar_scenario(tmp_path / "other.csv") is None
     assert PlantParams().l == 0.72
+
+
+def test_every_text_reads_at_the_written_resolution(tmp_path):
+    """fontsize × dpi / 72 ≥ 10 px for every text of the frame, at the size the file is written."""
+    from matplotlib.text import Text
+
+    from orchestrator.animation import DPI, FIGSIZE, scene, text_px
+
+    fig, draw, _ = scene(_trace(10.0, 5.0), title="fig4_04_1khz")
+    draw(0, 4.0)
+    texts = [t for t in fig.findobj(Text) if t.get_text()]
+    assert len(texts) >= 6, [t.get_text() for t in texts]   # title, time, mode, speed, torque bar, legend
+    smallest = min(text_px(t.get_fontsize(), fig.dpi) for t in texts)
+    assert smallest >= 10.0, smallest
+    assert text_px(8.0, 72) == pytest.approx(8.0)
+    with Image.open(animate(_trace(0.0, 0.0, duration=0.04), tmp_path / "a.gif")) as im:
+        assert im.size == (round(FIGSIZE[0] * DPI), round(FIGSIZE[1] * DPI))
+
+
+def test_a_legend_names_the_stops_of_the_run_plant():
+    import math
+
+    from orchestrator.animation import scene
+
+    fig, _, _ = scene(_trace(0.0, 0.0), PlantParams(theta_b_lim=math.radians(25.0)))
+    texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
+    assert texts == ["bicycle's stops ±25°", "pendulum's stops ±110° (on the frame)"]
+
+
+def _settling(duration=5.0, moving=1.0):
+    """θb swings for ``moving`` s, then nothing moves to ``duration``."""
+    rows = _trace(0.0, 0.0, duration=duration)
+    t = rows["time"]
+    rows["theta_b_deg"] = np.where(t < moving, 10.0 * np.sin(2 * np.pi * t), 0.0)
+    rows["tau"] = np.where(t < moving, np.cos(2 * np.pi * t), 0.0)
+    return rows
+
+
+def test_a_quiet_stretch_plays_four_times_faster_and_says_so(tmp_path):
+    from orchestrator.animation import QUIET_SPEED, is_quiet, scene, schedule
+
+    rows = _settling()
+    assert is_quiet(rows, 1.0) and not is_quiet(rows, 0.5) and not is_quiet(rows, 4.5), "4.5 s: the trace ends"
+    frames, speeds = schedule(rows)
+    t = rows["time"][frames]
+    quiet = (t > 0.99) & (t < 3.99)
+    assert np.all(speeds[quiet] == QUIET_SPEED) and np.all(speeds[~quiet] == 1.0)
+    assert len(frames) == 25 + 19 + 25, "the first and the last second in real time, the 3 s between at ×4"
+    assert np.diff(t[quiet]) == pytest.approx(QUIET_SPEED / 25, abs=1.01e-3)   # to the 1 ms rows
+    assert len(schedule(rows, quiet_speed=1.0)[0]) == 126
+    fig, draw, _ = scene(rows)
+    texts = {a.get_text() for a in draw(frames[quiet][0], speeds[quiet][0]) if hasattr(a, "get_text")}
+    assert "×4" in texts
+    assert "×4" not in {a.get_text() for a in draw(0, 1.0) if hasattr(a, "get_text")}
+    with Image.open(animate(rows, tmp_path / "a.gif")) as im:
+        assert im.n_frames == 69

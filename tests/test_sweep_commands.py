@@ -45,8 +45,8 @@ def test_balanced_criterion_and_time_to_balance():
     result = sweeps.evaluate(rows)
     assert result["time_to_balance"] == pytest.approx(0.7) and result["balanced"] == 1
     late = _rows(np.where(np.arange(2001) < 1600, 1.0, 0.0), 0.0)
-    assert sweeps.evaluate(late)["time_to_balance"] == pytest.approx(1.6)
     assert sweeps.evaluate(late)["balanced"] == 0, "settled only 0.4 s before the end"
+    assert math.isnan(sweeps.evaluate(late)["time_to_balance"]), "no time to balance for a run not balanced"
     off = _rows(0.0, 0.06)
     assert math.isnan(sweeps.evaluate(off)["time_to_balance"]) and sweeps.evaluate(off)["balanced"] == 0
 
