@@ -256,8 +256,8 @@ def simulate_batch(setups: list[Setup], traces: bool = False, compiled: bool | N
     """Run the setups; returns (results, traces).
 
     results: a structured array, one row per setup, of ``RESULT_FIELDS`` (``sweeps.evaluate``'s
-    numbers) and ``status`` (0 ran to the end; 1 more limit events in a sub-step than the plant
-    allows, 2 a non-finite torque or state: the errors the scalar path raises; its numbers are
+    numbers, peak_i_a NaN without a drive) and ``status`` (0 ran to the end; 1 more limit events in a
+    sub-step than the plant allows, 2 a non-finite torque or state: the errors the scalar path raises; its numbers are
     then NaN and balanced 0). traces: with ``traces``, a list of RECORD_DTYPE arrays (the rows
     ``simulate_direct`` returns; up to the error for a run that stopped), else None. ``compiled``: numba's
     build (the default when numba is installed) or the same kernels as Python, to the same bits.
@@ -287,6 +287,7 @@ def simulate_batch(setups: list[Setup], traces: bool = False, compiled: bool | N
     for j, f in enumerate(RESULT_FIELDS):
         table[f] = results[:, j]
     table["status"] = status
+    table["peak_i_a"][batch.ints[:, HAS_DRIVE] == 0] = math.nan   # no drive, no current
     if not traces:
         return table, None
     out = []

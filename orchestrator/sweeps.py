@@ -131,7 +131,7 @@ def run_point(scenario: Scenario, assignments: Sequence[str]) -> dict[str, float
     setup = scenario.with_set(list(assignments)).to_setup()
     blocks = build(setup)
     try:
-        return evaluate(run_blocks(blocks, setup.disturbance))
+        return evaluate(run_blocks(blocks, setup.disturbance), with_motor=blocks.drive is not None)
     except (ValueError, RuntimeError, ArithmeticError):
         return failed()
 
@@ -277,8 +277,7 @@ def roa_map(scenario: Scenario, theta_b_deg, theta_p_deg, omega_b=(0.0,), omega_
     """
     grid = [(tb, tp, wb, wp) for tb in theta_b_deg for tp in theta_p_deg for wb in omega_b for wp in omega_p]
     points = [tuple(f"{key}={float(v)!r}" for (_, key), v in zip(ROA_AXES, start, strict=True)) for start in grid]
-    return without_drive_current(scenario, _table([name for name, _ in ROA_AXES], grid,
-                                                  run_points(scenario, points, **run)))
+    return _table([name for name, _ in ROA_AXES], grid, run_points(scenario, points, **run))
 
 
 # ----- parameter sweeps and Monte Carlo ---------------------------------------------------------
@@ -349,26 +348,7 @@ def sweep(scenario: Scenario, vary: dict[str, Sequence[float]] | None = None, mo
     centres = {name: scenario_value(scenario, name) for name in spread}
     rows = [g + drawn for g in grid for drawn in monte_carlo_draws(centres, spread, max(1, monte_carlo), rng)]
     points = [tuple(f"{n}={float(v)!r}" for n, v in zip(names, row, strict=True)) for row in rows]
-    return without_drive_current(scenario, _table(names, rows, run_points(scenario, points, **run)))
-
-
-def without_drive_current(scenario: Scenario, table: np.ndarray) -> np.ndarray:
-    """The table with ``peak_i_a`` NaN when the scenario's system has no drive (it has no current).
-
-    Parameters
-    ----------
-    scenario : Scenario
-    table : ndarray
-        A sweep's or map's table.
-
-    Returns
-    -------
-    ndarray
-        ``table``, changed in place.
-    """
-    if "motor" not in scenario.instances and "peak_i_a" in (table.dtype.names or ()):
-        table["peak_i_a"] = np.nan
-    return table
+    return _table(names, rows, run_points(scenario, points, **run))
 
 
 def monte_carlo_draws(centres: dict[str, float], spread: dict[str, float], count: int,

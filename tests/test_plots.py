@@ -176,10 +176,21 @@ def test_no_drive_current_without_a_drive():
     rows["i_a"][10] = -4.0
     assert sweeps.evaluate(rows)["peak_i_a"] == 4.0
     assert sweeps.evaluate(rows)["time_to_balance"] == 0.0
-    table = _sweep_table([], ["plant.m_p"])
-    table["peak_i_a"] = 1.0
+    assert sweeps.evaluate(rows, with_motor=False)["peak_i_a"] != sweeps.evaluate(rows)["peak_i_a"]
+
+
+def test_the_batch_engine_has_no_drive_current_without_a_drive_and_no_time_to_balance_unbalanced():
+    """The kernels as Python (the build's arithmetic): the ideal actuator's peak_i_a is NaN, the drive's not;
+    a run that ends off upright has no time to balance."""
+    from orchestrator.batch import simulate_batch
     from orchestrator.scenario import load_scenario
 
-    assert np.all(np.isnan(sweeps.without_drive_current(load_scenario("fig4_04"), table.copy())["peak_i_a"]))
-    assert np.all(sweeps.without_drive_current(load_scenario("default"), table.copy())["peak_i_a"] == 1.0)
+    setups = []
+    for name in ("fig4_04_1khz", "default"):
+        scenario = load_scenario(name).with_set(["disturbance.magnitude=0"])
+        scenario.stop_time = 0.05
+        setups.append(scenario.to_setup())
+    table, _ = simulate_batch(setups, compiled=False)
+    assert math.isnan(table["peak_i_a"][0]) and table["peak_i_a"][1] > 0.1
+    assert np.all(table["balanced"] == 0) and np.all(np.isnan(table["time_to_balance"]))
 
