@@ -122,15 +122,21 @@ def schedule(rows: np.ndarray, fps: float = FPS, quiet_speed: float = QUIET_SPEE
 
 
 def _write_gif(fig, draw, frames, fps: float, path: Path) -> None:
-    """Each frame drawn once and kept as a palette image; Pillow writes them as one looping GIF."""
+    """Each frame drawn once and kept as a palette image; Pillow writes them as one looping GIF. What does not
+    move is drawn once; each frame redraws only the artists ``draw`` returns on it."""
     from PIL import Image
 
+    for artist in draw(frames[0]):
+        artist.set_animated(True)
+    fig.canvas.draw()
+    still = fig.canvas.copy_from_bbox(fig.bbox)
     images = []
     for i in frames:
-        draw(i)
-        fig.canvas.draw()
+        fig.canvas.restore_region(still)
+        for artist in draw(i):
+            fig.draw_artist(artist)
         rgb = Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3])
-        images.append(rgb.quantize(colors=64, method=Image.Quantize.MEDIANCUT))
+        images.append(rgb.quantize(colors=64, method=Image.Quantize.FASTOCTREE))
     images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000.0 / fps), loop=0)
 
 

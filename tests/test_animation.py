@@ -132,5 +132,5 @@ def test_a_quiet_stretch_plays_four_times_faster_and_says_so(tmp_path):
     texts = {a.get_text() for a in draw(frames[quiet][0], speeds[quiet][0]) if hasattr(a, "get_text")}
     assert "×4" in texts
     assert "×4" not in {a.get_text() for a in draw(0, 1.0) if hasattr(a, "get_text")}
-    with Image.open(animate(rows, tmp_path / "a.gif")) as im:
-        assert im.n_frames == 69
+    with Image.open(animate(rows, tmp_path / "a.gif", fps=5)) as im:   # the file has the schedule's frames
+        assert im.n_frames == len(schedule(rows, fps=5)[0]) == 5 + 4 + 5
