@@ -51,12 +51,87 @@ def _progress_bar(show: bool):
     return update, bar.close
 
 
-def _cmd_list(args) -> int:
-    from .scenario import load_scenario, scenario_names
+#: the shipped scenarios' folder (orchestrator.scenario.SCENARIO_DIR, which `list` does not import: it designs gains)
+SCENARIOS = Path(__file__).parent / "scenarios"
+#: the scenario families in the order `acrobike list` shows them: (heading, does a name belong to it)
+FAMILIES = (
+    ("thesis figures, the thesis's timing (fig4_*: the controller at 1.25-100 µs, as continuous)",
+     lambda n: n.startswith("fig") and not n.endswith(("_1khz", "_1ms", "_tuned"))),
+    ("the same figures with a 1 kHz controller (*_1khz)", lambda n: n.endswith("_1khz")),
+    ("a 1 ms push, as the thesis's text says (*_1ms)", lambda n: n.endswith("_1ms")),
+    ("alpha retuned where the thesis's misses the region of attraction (*_tuned)", lambda n: n.endswith("_tuned")),
+    ("swing-up from the stops, beyond the thesis (swingup*)", lambda n: n.startswith("swingup")),
+    ("the bicycle with its DC motor drive (default, default_sensors)", lambda n: n in ("default", "default_sensors")),
+)
 
-    for name in scenario_names():
-        s = load_scenario(name)
-        print(f"{name:13s} {s.system:6s} {s.title} ({s.source})")
+
+def scenario_family(name: str) -> str:
+    """The heading of the family a scenario name belongs to (FAMILIES), or ``other``."""
+    return next((heading for heading, member in FAMILIES if member(name)), "other")
+
+
+def scenario_header(path: Path, depth: int = 0) -> dict[str, str]:
+    """A scenario file's top-level ``title``, ``source`` and ``system``, those it lacks from its ``base``.
+
+    Reads the TOML only (tomllib): no parameters resolved, no gains designed.
+
+    Parameters
+    ----------
+    path : Path
+        The scenario's TOML file.
+    depth : int
+        How many ``base`` links led here (a cycle stops after 10).
+
+    Returns
+    -------
+    dict
+        ``title``, ``source`` and ``system``, each where the file or a base has it.
+    """
+    import tomllib
+
+    data = tomllib.loads(path.read_text(encoding="utf-8"))
+    header = {key: str(data[key]) for key in ("title", "source", "system") if key in data}
+    if "base" in data and depth < 10:
+        base = Path(str(data["base"]))
+        base = path.parent / (base if base.suffix else base.with_suffix(".toml"))
+        if base.is_file():
+            header = {**scenario_header(base, depth + 1), **header}
+    return header
+
+
+def list_lines(folder: Path = SCENARIOS) -> list[str]:
+    """The lines `acrobike list` prints: each family's heading, then its scenarios, columns aligned.
+
+    Parameters
+    ----------
+    folder : Path
+        The scenarios' folder.
+
+    Returns
+    -------
+    list of str
+        A heading per family present, then a line per scenario: two spaces, name, system, title (source).
+    """
+    headers = {p.stem: scenario_header(p) for p in sorted(folder.glob("*.toml"))}
+    name_width = max(map(len, headers), default=0)
+    system_width = max((len(h.get("system", "ideal")) for h in headers.values()), default=0)
+    lines: list[str] = []
+    for heading in [h for h, _ in FAMILIES] + ["other"]:
+        names = [n for n in headers if scenario_family(n) == heading]
+        if not names:
+            continue
+        lines.append(("" if not lines else "\n") + heading)
+        for name in names:
+            h = headers[name]
+            source = f" ({h['source']})" if h.get("source") else ""
+            lines.append(f"  {name:{name_width}s}  {h.get('system', 'ideal'):{system_width}s}  "
+                         f"{h.get('title', name)}{source}")
+    return lines
+
+
+def _cmd_list(args) -> int:
+    for line in list_lines():
+        print(line)
     return 0
 
 
@@ -95,6 +170,9 @@ def _cmd_run(args) -> int:
         sidecar = write_sidecar(out / f"{stem}.json", describe(scenario, args.set or [], args.direct,
                                                                 None if args.direct else _fmu_dir(args)))
     print(summarize(rows, with_motor))
+    expected = expected_line(scenario, rows)
+    if expected:
+        print(expected)
     system = "" if ssp is None else f", system: {ssp.name}"
     if ssp is not None and ssp.is_file():  # kept only when the run went to its end
         from .ssp import write_omsimulator_script
@@ -110,6 +188,38 @@ def _cmd_run(args) -> int:
         movie = animate(rows, out / f"{stem}{default_suffix()}", scenario.to_setup().plant, scenario.name)
         print(f"animation: {movie}")
     return 0
+
+
+def expected_line(scenario, rows) -> str | None:
+    """Whether a run ends as its scenario's ``[regression]`` says (orchestrator.compare.outcome_problems).
+
+    Parameters
+    ----------
+    scenario : Scenario
+        The scenario as run (its ``--set`` and stop time applied).
+    rows : ndarray
+        The run's RECORD_DTYPE rows.
+
+    Returns
+    -------
+    str or None
+        ``expected (thesis Fig. 4.24): at −30° — matches``, or ``— differs (…)`` with each failed check;
+        the thesis's own outcome added where it is another; None without a ``regression.outcome``.
+    """
+    from .compare import outcome_problems
+
+    regression = scenario.regression
+    if "outcome" not in regression:
+        return None
+    figure = re.search(r"Fig\. [0-9.]+[0-9](\([a-z]\))?", scenario.source)
+    thesis = regression.get("thesis_outcome")
+    where = f"thesis {figure.group(0)}" if figure and thesis is None else f"the reference run of {scenario.name}"
+    problems = outcome_problems(rows, regression)
+    verdict = "matches" if not problems else f"differs ({'; '.join(problems)})"
+    line = f"expected ({where}): {regression['outcome']} — {verdict}"
+    if thesis is not None:
+        line += f"; the thesis{' (' + figure.group(0) + ')' if figure else ''} says {thesis}"
+    return line
 
 
 def _cmd_animate(args) -> int:
@@ -393,6 +503,23 @@ def joined_ranges(argv: list[str]) -> list[str]:
     return out
 
 
+def _stopped_errors() -> tuple[type[Exception], ...]:
+    """The exceptions of an FMU that stops a run; imported only when an exception reaches ``main``
+    (an ``except`` clause is evaluated then), so that `acrobike list` loads neither fmpy nor the master."""
+    from fmpy.fmi1 import FMICallException
+
+    from .master import CoSimulationError
+
+    return CoSimulationError, FMICallException
+
+
+def _interrupted() -> type[Exception]:
+    """orchestrator.interrupt.Interrupted, imported when an exception reaches ``main``."""
+    from .interrupt import Interrupted
+
+    return Interrupted
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``acrobike ARGV``.
 
@@ -404,11 +531,6 @@ def main(argv: list[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(joined_ranges(sys.argv[1:] if argv is None else list(argv)))
-    from fmpy.fmi1 import FMICallException
-
-    from .interrupt import Interrupted
-    from .master import CoSimulationError
-
     try:
         code = args.func(args)
         sys.stdout.flush()   # a closed pipe shows here, inside the try, not at exit
@@ -416,10 +538,10 @@ def main(argv: list[str] | None = None) -> int:
     except (UsageError, ValueError) as exc:
         print(f"acrobike: error: {exc}", file=sys.stderr)
         return 2
-    except (CoSimulationError, FMICallException) as exc:
+    except _stopped_errors() as exc:
         print(f"acrobike: the co-simulation stopped: {exc}", file=sys.stderr)
         return 1
-    except Interrupted as exc:
+    except _interrupted() as exc:
         print(f"acrobike: {exc} (Ctrl-C); no trace was written", file=sys.stderr)
         return 130
     except KeyboardInterrupt:

@@ -24,7 +24,7 @@ def test_list_shows_every_thesis_experiment():
     """Through the real entry point, in a child process."""
     result = cli_process("list")
     assert result.returncode == 0, result.stderr
-    listed = {line.split()[0] for line in result.stdout.splitlines()}
+    listed = {line.split()[0] for line in result.stdout.splitlines() if line.startswith("  ")}
     assert set(FIGURES) <= listed
     assert listed == set(scenario_names())
 
