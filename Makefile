@@ -1,9 +1,11 @@
 PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
-STAMP := $(VENV)/.installed
+# two install stamps: the package and what running needs (`make run`), and the tests' extras on top (`make test`)
+STAMP := $(VENV)/.installed-run
+TEST_STAMP := $(VENV)/.installed-test
 
-.PHONY: run test test-slow lint clean fmus fmusim
+.PHONY: run test test-slow test-all lint clean fmus fmusim
 
 FMU_DIR := build/fmus
 FMU_STAMP := $(FMU_DIR)/.built
@@ -12,8 +14,13 @@ FMU_SOURCES := $(shell find fmus plant motor controller -name '*.py' -o -name '*
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -e .
 	touch $(STAMP)
+
+# pytest, pytest-xdist, libcosimpy, python-control, wheel and ruff (pyproject.toml's `test` extra)
+$(TEST_STAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $(TEST_STAMP)
 
 # the FMUs: rebuilt when their sources change (fmus.build skips the work if their hashes still match)
 $(FMU_STAMP): $(STAMP) $(FMU_SOURCES)
@@ -55,15 +62,19 @@ $(FMUSIM): $(shell find $(FMUSIM_SRC) -type f 2>/dev/null)
 
 fmusim: $(FMUSIM)
 
-test: $(STAMP) $(FMU_STAMP) $(BATCH_STAMP) $(FMUSIM)
+test: $(TEST_STAMP) $(FMU_STAMP) $(BATCH_STAMP) $(FMUSIM)
 	$(PY) -m pytest -q
 
 # ruff: pyflakes, pycodestyle, bugbear and numpydoc docstring rules (pyproject.toml)
-lint: $(STAMP)
+lint: $(TEST_STAMP)
 	$(VENV)/bin/ruff check .
 
-test-slow: $(STAMP) $(BATCH_STAMP) $(FMUSIM)
+test-slow: $(TEST_STAMP) $(BATCH_STAMP) $(FMUSIM)
 	$(PY) -m pytest -q -m slow
+
+# the fast and the slow tests in one run
+test-all: $(TEST_STAMP) $(FMU_STAMP) $(BATCH_STAMP) $(FMUSIM)
+	$(PY) -m pytest -q -m 'slow or not slow'
 
 clean:
 	rm -rf $(VENV) build results
@@ -77,7 +88,7 @@ report: $(STAMP)
 	$(VENV)/bin/acrobike report
 
 .PHONY: bench bench-sweep bench-optimize
-bench: $(STAMP) $(FMU_STAMP)
+bench: $(TEST_STAMP) $(FMU_STAMP)
 	$(PY) -m orchestrator.bench
 
 bench-sweep: $(STAMP) $(FMU_STAMP) $(BATCH_STAMP)
