@@ -214,9 +214,14 @@ def expected_line(scenario, rows) -> str | None:
     figure = re.search(r"Fig\. [0-9.]+[0-9](\([a-z]\))?", scenario.source)
     thesis = regression.get("thesis_outcome")
     where = f"thesis {figure.group(0)}" if figure and thesis is None else f"the reference run of {scenario.name}"
-    problems = outcome_problems(rows, regression)
+    end = float(rows["time"][-1])
+    numbers = regression.get("numbers", {})
+    late = [name for name, spec in numbers.items() if spec.get("after", 0.0) > end]
+    problems = outcome_problems(rows, {**regression, "numbers": {n: v for n, v in numbers.items() if n not in late}})
     verdict = "matches" if not problems else f"differs ({'; '.join(problems)})"
     line = f"expected ({where}): {regression['outcome']} — {verdict}"
+    if late:
+        line += f"; not measured, their window starts after the run's end: {', '.join(late)}"
     if thesis is not None:
         line += f"; the thesis{' (' + figure.group(0) + ')' if figure else ''} says {thesis}"
     return line

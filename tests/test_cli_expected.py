@@ -1,5 +1,9 @@
 """After a run, `acrobike run` says whether it ended as its scenario's [regression] expects."""
 
+import re
+
+import pytest
+
 from orchestrator.cli import expected_line
 from orchestrator.run import simulate
 from orchestrator.scenario import load_scenario
@@ -48,3 +52,17 @@ def test_no_outcome_no_line():
     scenario = load_scenario("fig4_24_1khz")
     scenario.regression = {}
     assert expected_line(scenario, None) is None
+
+
+def test_a_number_whose_window_starts_after_the_end_is_not_measured():
+    """`default`'s min_theta_b_deg is measured after the push at 3 s: a 0.01 s run says so; its peaks, which the
+    push makes, differ."""
+    scenario = load_scenario("default")
+    scenario.stop_time = 0.01
+    rows = simulate(scenario, direct=True)
+    line = expected_line(scenario, rows)
+    found = re.fullmatch(r"expected \(the reference run of default\): balanced — differs \(peak_abs_tau = (\S+), "
+                         r"expected 20.5894 ± 0.2; peak_abs_i_a = (\S+), expected 4.9824 ± 0.05\); not measured, their "
+                         r"window starts after the run's end: min_theta_b_deg", line)
+    assert found, line
+    assert [float(v) for v in found.groups()] == pytest.approx([9.498, 2.131], abs=2e-3)  # N m, A
