@@ -110,7 +110,8 @@ def list_lines(folder: Path = SCENARIOS) -> list[str]:
     Returns
     -------
     list of str
-        A heading per family present, then a line per scenario: two spaces, name, system, title (source).
+        A heading per family present, then a line per scenario: two spaces, name, system, title (source);
+        an empty line between families.
     """
     headers = {p.stem: scenario_header(p) for p in sorted(folder.glob("*.toml"))}
     name_width = max(map(len, headers), default=0)
@@ -120,7 +121,7 @@ def list_lines(folder: Path = SCENARIOS) -> list[str]:
         names = [n for n in headers if scenario_family(n) == heading]
         if not names:
             continue
-        lines.append(("" if not lines else "\n") + heading)
+        lines.extend(([""] if lines else []) + [heading])
         for name in names:
             h = headers[name]
             source = f" ({h['source']})" if h.get("source") else ""

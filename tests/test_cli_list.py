@@ -70,3 +70,17 @@ def test_a_missing_header_comes_from_the_base(tmp_path):
 def test_the_families():
     assert scenario_family("fig4_18a") == HEADINGS[0] and scenario_family("fig4_18a_1khz") == HEADINGS[1]
     assert scenario_family("default_sensors") == HEADINGS[5] and scenario_family("mine") == "other"
+
+
+def test_list_imports_nothing_heavy():
+    """`list` reads the TOML files only: no scenario loader (it designs gains), no numpy, no fmpy, no master."""
+    import subprocess
+    import sys
+
+    code = ("import io, sys, contextlib\nfrom orchestrator.cli import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n    assert main(['list']) == 0\n"
+            "print(sorted(m for m in ('numpy', 'fmpy', 'orchestrator.scenario', 'orchestrator.master') "
+            "if m in sys.modules))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]"
