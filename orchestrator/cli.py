@@ -390,7 +390,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--fmu-dir", help="where the FMUs are (default: build/fmus of a checkout; installed, "
                                           "~/.cache/acrobike/fmus, built on first use)")
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("list", help="list the scenarios")
+    p = sub.add_parser("list", help="list the scenarios by family")
     p.set_defaults(func=_cmd_list)
     p = sub.add_parser("run", help="run a scenario and write its CSV trace")
     p.add_argument("scenario", help="a name from `acrobike list`, or a path to a .toml file")
