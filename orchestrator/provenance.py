@@ -45,6 +45,8 @@ def describe(scenario: Scenario, assignments: list[str], direct: bool, fmu_dir: 
         for instance in scenario.instances:
             name = INSTANCE_FMUS[instance]
             fmus[name] = read_model_description(str(Path(fmu_dir) / f"{name}.fmu")).guid
+    from .recording import column_units
+
     return {
         "scenario": scenario.name,
         "title": scenario.title,
@@ -55,6 +57,7 @@ def describe(scenario: Scenario, assignments: list[str], direct: bool, fmu_dir: 
         "scenario_files": file_hashes(scenario),
         "controller_model": scenario.controller_model,
         "lqr": lqr_designs(scenario),
+        "units": column_units("motor" in scenario.instances),
         "path": "direct" if direct else "fmus",
         "fmus": fmus,
         "versions": {p: _version(p) for p in PACKAGES},
