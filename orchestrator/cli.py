@@ -6,6 +6,7 @@ import argparse
 import math
 import re
 import sys
+import tempfile
 from pathlib import Path
 
 
@@ -51,6 +52,13 @@ def _progress_bar(show: bool):
     return update, bar.close
 
 
+def _stem(name: str, tag: str | None) -> str:
+    """The stem of a command's files: ``name``, or ``name-TAG`` with ``--tag TAG`` (letters, digits, '.', '_', '-')."""
+    if tag is not None and not re.fullmatch(r"[A-Za-z0-9._-]+", tag):
+        raise UsageError(f"--tag takes letters, digits, '.', '_' and '-', got {tag!r}")
+    return f"{name}-{tag}" if tag else name
+
+
 def _cmd_list(args) -> int:
     from .scenario import load_scenario, scenario_names
 
@@ -61,8 +69,6 @@ def _cmd_list(args) -> int:
 
 
 def _cmd_run(args) -> int:
-    from .plotting import plot_trace
-    from .recording import write_csv
     from .run import simulate
     from .scenario import load_scenario
     from .summary import summarize
@@ -73,43 +79,83 @@ def _cmd_run(args) -> int:
     if args.stop_time is not None:
         scenario.stop_time = args.stop_time
         scenario.check()
-    if args.tag is not None and not re.fullmatch(r"[A-Za-z0-9._-]+", args.tag):
-        raise UsageError(f"--tag takes letters, digits, '.', '_' and '-', got {args.tag!r}")
-    stem = f"{scenario.name}-{args.tag}" if args.tag else scenario.name
+    stem = _stem(scenario.name, args.tag)
     from .interrupt import StopOnSigint
-    from .provenance import describe, write_sidecar
+    from .provenance import describe
 
     if not args.direct:
         _require_fmus(_fmu_dir(args))
     update, close = _progress_bar((sys.stderr.isatty() or args.progress) and not args.quiet)
-    with StopOnSigint() as stop:
-        try:
-            ssp = None if args.direct else Path(args.out) / f"{stem}.ssp"
-            rows = simulate(scenario, direct=args.direct, fmu_dir=_fmu_dir(args), progress=update, stop=stop,
-                            ssp=ssp)
-        finally:
-            close()
-        out = Path(args.out)
+    with tempfile.TemporaryDirectory(prefix="acrobike-") as private:
+        with StopOnSigint() as stop:
+            try:
+                ssp = None if args.direct else Path(private) / f"{stem}.ssp"
+                rows = simulate(scenario, direct=args.direct, fmu_dir=_fmu_dir(args), progress=update, stop=stop,
+                                ssp=ssp)
+            finally:
+                close()
         with_motor = "motor" in scenario.instances
-        csv = write_csv(out / f"{stem}.csv", rows, with_motor=with_motor)
-        sidecar = write_sidecar(out / f"{stem}.json", describe(scenario, args.set or [], args.direct,
-                                                                None if args.direct else _fmu_dir(args)))
-    print(summarize(rows, with_motor))
-    system = "" if ssp is None else f", system: {ssp.name}"
-    if ssp is not None and ssp.is_file():  # kept only when the run went to its end
-        from .ssp import write_omsimulator_script
-
-        system += f" (OMSimulator: {write_omsimulator_script(ssp).name})"
-    print(f"trace: {csv}, {sidecar.name}{system}")
-    if args.plot:
-        png = plot_trace(rows, out / f"{stem}.png", f"{scenario.name}: {scenario.title}")
-        print(f"plot: {png}")
-    if args.animate:
-        from .animation import animate, default_suffix
-
-        movie = animate(rows, out / f"{stem}{default_suffix()}", scenario.to_setup().plant, scenario.name)
-        print(f"animation: {movie}")
+        print(summarize(rows, with_motor))
+        info = describe(scenario, args.set or [], args.direct, None if args.direct else _fmu_dir(args))
+        lines = _write_run(Path(args.out), stem, scenario, rows, info, ssp, args)
+    print("\n".join(lines))
     return 0
+
+
+def _write_run(out: Path, stem: str, scenario, rows, info: dict, ssp: Path | None, args) -> list[str]:
+    """Write a run's files (trace, sidecar, .ssp and its OMSimulator script, plot, animation) and publish
+    them together (recording.Outputs); returns the lines that name them.
+
+    Parameters
+    ----------
+    out : Path
+        The output folder.
+    stem : str
+        NAME or NAME-TAG.
+    scenario : Scenario
+        As run.
+    rows : ndarray
+        The trace.
+    info : dict
+        The sidecar's content (provenance.describe).
+    ssp : Path or None
+        The run's system, in a private folder under its final name; None for a direct run.
+    args : argparse.Namespace
+        ``run``'s options (plot, animate).
+
+    Returns
+    -------
+    list of str
+    """
+    from .provenance import write_sidecar
+    from .recording import Outputs, write_csv
+
+    with Outputs(out) as outputs:
+        csv = outputs.add(f"{stem}.csv", lambda tmp: write_csv(tmp, rows, with_motor="motor" in scenario.instances))
+        sidecar = outputs.add(f"{stem}.json", lambda tmp: write_sidecar(tmp, info))
+        system = ""
+        if ssp is not None:
+            import shutil
+
+            from .ssp import omsimulator_script, omsimulator_script_path
+
+            outputs.add(ssp.name, lambda tmp: shutil.copyfile(ssp, tmp))
+            script = outputs.add(omsimulator_script_path(ssp).name,
+                                 lambda tmp: tmp.write_text(omsimulator_script(ssp), encoding="utf-8"))
+            system = f", system: {ssp.name} (OMSimulator: {script.name})"
+        lines = [f"trace: {csv}, {sidecar.name}{system}"]
+        if args.plot:
+            from .plotting import plot_trace
+
+            png = outputs.add(f"{stem}.png", lambda tmp: plot_trace(rows, tmp, f"{scenario.name}: {scenario.title}"))
+            lines.append(f"plot: {png}")
+        if args.animate:
+            from .animation import animate, default_suffix
+
+            movie = outputs.add(f"{stem}{default_suffix()}",
+                                lambda tmp: animate(rows, tmp, scenario.to_setup().plant, scenario.name))
+            lines.append(f"animation: {movie}")
+    return lines
 
 
 def _cmd_animate(args) -> int:
@@ -181,40 +227,88 @@ def _sweep_scenario(args):
     return scenario
 
 
+def _sweep_interrupted(exc, out: Path, stem: str, drop) -> int:
+    """After Ctrl-C in ``roa`` or ``sweep``: write STEM.csv with every point (the runs not done: error 2),
+    no plot, say so in one line; exit code 130.
+
+    Parameters
+    ----------
+    exc : sweeps.Interrupted
+        Holds the table.
+    out : Path
+        The output folder.
+    stem : str
+        ``roa``, ``sweep`` or with ``-TAG``.
+    drop : callable
+        The columns the command leaves out.
+
+    Returns
+    -------
+    int
+        130.
+    """
+    from .recording import write_atomically
+    from .sweeps import write_table
+
+    csv = write_atomically(out / f"{stem}.csv", lambda tmp: write_table(tmp, exc.table, drop=drop))
+    rest = ", the rest with error 2 (not run)" if exc.done < len(exc.table) else ""
+    print(f"acrobike: interrupted (Ctrl-C) after {exc.done} of {len(exc.table)} runs; {csv} has them{rest}; no plot",
+          file=sys.stderr)
+    return 130
+
+
 def _cmd_roa(args) -> int:
     from . import sweeps
+    from .recording import Outputs
 
     scenario = _sweep_scenario(args)
     axes = [sweeps.parse_range(text, option) for text, option in (
         (args.theta_b_deg, "--theta-b-deg"), (args.theta_p_deg, "--theta-p-deg"), (args.omega_b, "--omega-b"),
         (args.omega_p, "--omega-p"))]
-    table = sweeps.roa_map(scenario, *axes, scheduler=args.scheduler, workers=args.workers, engine=args.engine)
-    out = Path(args.out)
+    stem = _stem("roa", args.tag)
     motor = "motor" in scenario.instances
-    sweeps.write_table(out / "roa.csv", table,
-                       drop=lambda n: n.startswith(("final_", "late_")) or (n == "peak_i_a" and not motor))
-    sweeps.plot_roa(table, out / "roa.png", scenario.name)
+
+    def drop(name: str) -> bool:
+        return name.startswith(("final_", "late_")) or (name == "peak_i_a" and not motor)
+
+    try:
+        table = sweeps.roa_map(scenario, *axes, scheduler=args.scheduler, workers=args.workers, engine=args.engine)
+    except sweeps.Interrupted as exc:
+        return _sweep_interrupted(exc, Path(args.out), stem, drop)
+    with Outputs(Path(args.out)) as outputs:
+        csv = outputs.add(f"{stem}.csv", lambda tmp: sweeps.write_table(tmp, table, drop=drop))
+        png = outputs.add(f"{stem}.png", lambda tmp: sweeps.plot_roa(table, tmp, scenario.name))
     print(sweeps.summary_line(table))
-    print(f"map: {out / 'roa.csv'}, {out / 'roa.png'}")
+    print(f"map: {csv}, {png}")
     return 0
 
 
 def _cmd_sweep(args) -> int:
     from . import sweeps
+    from .recording import Outputs
 
     scenario = _sweep_scenario(args)
     vary = dict(sweeps.parse_assignment_range(text) for text in args.vary or [])
     spread = dict(sweeps.parse_spread(text) for text in args.spread or [])
     if args.monte_carlo is not None and args.monte_carlo < 1:
         raise UsageError(f"--monte-carlo must be at least 1, got {args.monte_carlo}")
-    table = sweeps.sweep(scenario, vary, args.monte_carlo or 0, spread, args.seed, scheduler=args.scheduler,
-                         workers=args.workers, engine=args.engine)
-    out = Path(args.out)
+    stem = _stem("sweep", args.tag)
     motor = "motor" in scenario.instances
-    sweeps.write_table(out / "sweep.csv", table, drop=lambda n: n == "peak_i_a" and not motor)
-    png = sweeps.plot_sweep(table, list(vary), out / "sweep.png", scenario.name)
+
+    def drop(name: str) -> bool:
+        return name == "peak_i_a" and not motor
+
+    try:
+        table = sweeps.sweep(scenario, vary, args.monte_carlo or 0, spread, args.seed, scheduler=args.scheduler,
+                             workers=args.workers, engine=args.engine)
+    except sweeps.Interrupted as exc:
+        return _sweep_interrupted(exc, Path(args.out), stem, drop)
+    with Outputs(Path(args.out)) as outputs:
+        csv = outputs.add(f"{stem}.csv", lambda tmp: sweeps.write_table(tmp, table, drop=drop))
+        png = (outputs.add(f"{stem}.png", lambda tmp: sweeps.plot_sweep(table, list(vary), tmp, scenario.name))
+               if len(vary) in (1, 2) else None)
     print(sweeps.summary_line(table))
-    print(f"table: {out / 'sweep.csv'}" + (f", plot: {png}" if png else ""))
+    print(f"table: {csv}" + (f", plot: {png}" if png else ""))
     return 0
 
 
@@ -331,6 +425,8 @@ def build_parser() -> argparse.ArgumentParser:
     for p in sweep_parsers:
         p.add_argument("--stop-time", type=float, help="override the stop time, s")
         p.add_argument("--out", default="results", help="output folder (default: results)")
+        p.add_argument("--tag", help=f"write {p.prog.split()[-1]}-TAG.csv/.png, so that sweeps with other settings "
+                                     "do not overwrite each other")
         p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
         p.add_argument("--workers", type=int, help="processes of the local cluster (default: one per core)")
         p.add_argument("--set", action="append", metavar="NAME=VALUE",

@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
+import secrets
+import signal
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+
+try:
+    import fcntl
+except ImportError:  # Windows: no flock
+    fcntl = None
 
 MOTOR_COLUMNS = ("i_a", "v_a")
 
@@ -79,7 +87,8 @@ def write_table(path: Path, table: np.ndarray, names: list[str], digits: int = 1
 
 def write_atomically(path: Path, write: Callable[[Path], object]) -> Path:
     """``write`` a temporary file beside ``path``, then rename it: ``path`` is the old file or the whole new one.
-    The temporary file keeps the suffix, for writers that choose the format by it (Pillow, ffmpeg).
+    The temporary file has a name of its own (two writers never share it) and keeps the suffix, for writers
+    that choose the format by it (Pillow, ffmpeg, matplotlib).
 
     Parameters
     ----------
@@ -94,14 +103,115 @@ def write_atomically(path: Path, write: Callable[[Path], object]) -> Path:
         ``path``.
     """
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.partial{path.suffix}")
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
+    with Outputs(path.parent) as outputs:
+        outputs.add(path.name, write)
     return path
+
+
+def _temporary(path: Path) -> Path:
+    """A new empty file ``.STEM.RANDOM.partial.SUFFIX`` beside ``path``, created exclusively (so no other
+    writer has it) with the permissions the umask gives, as ``path`` would have."""
+    while True:
+        tmp = path.with_name(f".{path.stem}.{secrets.token_hex(6)}.partial{path.suffix}")
+        try:
+            os.close(os.open(tmp, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o666))
+            return tmp
+        except FileExistsError:
+            continue
+
+
+@contextlib.contextmanager
+def folder_lock(folder: Path):
+    """Hold an exclusive ``flock`` on ``folder`` itself (its directory file) while the block runs.
+
+    Every publication into a folder (``Outputs.publish``) renames its files under this lock, so the
+    renames of two processes never interleave; a reader that takes it sees each set whole. Where there
+    is no ``fcntl`` (Windows) the block runs unlocked.
+
+    Parameters
+    ----------
+    folder : Path
+        An existing folder.
+    """
+    if fcntl is None:
+        yield
+        return
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)   # releases the lock
+
+
+class Outputs:
+    """The files of one run, written under temporary names of their own in ``folder`` and renamed into place
+    together, under ``folder_lock``, when the ``with`` block ends without an exception.
+
+    Whatever runs beside it, each published file is whole, and the set published together (a trace, its
+    sidecar .json and plot, say) comes from one run: another run's set replaces all of it or none of it.
+    An exception in the block (Ctrl-C among them) removes the temporary files and publishes nothing.
+
+    Parameters
+    ----------
+    folder : Path
+        Where the files go; created if missing.
+    """
+
+    def __init__(self, folder: Path):
+        self.folder = Path(folder)
+        self._pending: list[tuple[Path, Path]] = []
+
+    def add(self, name: str, write: Callable[[Path], object]) -> Path:
+        """``write(tmp)`` the file ``name`` to its temporary name now; returns the path it will have.
+
+        Parameters
+        ----------
+        name : str
+            The file's name in the folder.
+        write : callable
+            Writes the whole content to the (temporary) path it is given, whose suffix is ``name``'s.
+
+        Returns
+        -------
+        Path
+            ``folder / name``.
+        """
+        path = self.folder / name
+        self.folder.mkdir(parents=True, exist_ok=True)
+        tmp = _temporary(path)
+        self._pending.append((tmp, path))
+        write(tmp)
+        return path
+
+    def publish(self) -> None:
+        """Rename every written file into place, under the folder's lock, with SIGINT held back meanwhile."""
+        mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if hasattr(signal, "pthread_sigmask") \
+            else None
+        try:
+            with folder_lock(self.folder):
+                for tmp, path in self._pending:
+                    os.replace(tmp, path)
+            self._pending.clear()
+        finally:
+            if mask is not None:
+                signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+
+    def discard(self) -> None:
+        """Remove the temporary files not published."""
+        for tmp, _ in self._pending:
+            tmp.unlink(missing_ok=True)
+        self._pending.clear()
+
+    def __enter__(self) -> "Outputs":
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        try:
+            if exc_type is None:
+                self.publish()
+        finally:
+            self.discard()
 
 
 def read_result(path: Path) -> np.ndarray:
