@@ -272,7 +272,8 @@ def _cmd_roa(args) -> int:
         return name.startswith(("final_", "late_")) or (name == "peak_i_a" and not motor)
 
     try:
-        table = sweeps.roa_map(scenario, *axes, scheduler=args.scheduler, workers=args.workers, engine=args.engine)
+        table = sweeps.roa_map(scenario, *axes, scheduler=args.scheduler, workers=args.workers, engine=args.engine,
+                               progress=args.progress or None)
     except sweeps.Interrupted as exc:
         return _sweep_interrupted(exc, Path(args.out), stem, drop)
     with Outputs(Path(args.out)) as outputs:
@@ -300,7 +301,7 @@ def _cmd_sweep(args) -> int:
 
     try:
         table = sweeps.sweep(scenario, vary, args.monte_carlo or 0, spread, args.seed, scheduler=args.scheduler,
-                             workers=args.workers, engine=args.engine)
+                             workers=args.workers, engine=args.engine, progress=args.progress or None)
     except sweeps.Interrupted as exc:
         return _sweep_interrupted(exc, Path(args.out), stem, drop)
     with Outputs(Path(args.out)) as outputs:
@@ -427,6 +428,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--out", default="results", help="output folder (default: results)")
         p.add_argument("--tag", help=f"write {p.prog.split()[-1]}-TAG.csv/.png, so that sweeps with other settings "
                                      "do not overwrite each other")
+        p.add_argument("--progress", action="store_true", help="the progress bar also when stderr is not a terminal")
         p.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask scheduler, e.g. tcp://host:8786")
         p.add_argument("--workers", type=int, help="processes of the local cluster (default: one per core)")
         p.add_argument("--set", action="append", metavar="NAME=VALUE",
@@ -463,7 +465,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="results/optimize", help="output folder (default: results/optimize)")
     p.set_defaults(func=_cmd_optimize)
     p = sub.add_parser("report", help="run every claim and scenario and write docs/reproduction.md")
-    p.add_argument("--out", help="the report's path (default: docs/reproduction.md; plots beside it in figures/)")
+    p.add_argument("--out", help="the report's path (default: docs/reproduction.md of the source checkout; plots "
+                                 "beside it in figures/); an installed package has no template and refuses")
     p.add_argument("--workers", type=int, help="worker processes (default: one per core)")
     p.add_argument("--no-halving", action="store_true", help="skip the runs at half the thesis-timing period")
     p.set_defaults(func=_cmd_report)

@@ -540,8 +540,33 @@ def _build(halving: bool = True, workers: int | None = None, figures: Path = FIG
     return text
 
 
+def check_inputs(path: Path) -> None:
+    """Refuse, before anything runs, a report that cannot be written: no template (``docs/reproduction.in.md``
+    is in a source checkout, not in an installed package, whose folder the report must not write into either),
+    or a destination folder that cannot be made or written.
+
+    Parameters
+    ----------
+    path : Path
+        Where the report is to go.
+
+    Raises
+    ------
+    ValueError
+        With the reason, in one line.
+    """
+    if not TEMPLATE.is_file():
+        raise ValueError(f"the report is written from {TEMPLATE.name} in docs/ of a source checkout, and there is "
+                         f"none here ({TEMPLATE.parent}): run `acrobike report` from a clone of the repository")
+    folder = Path(path).resolve().parent
+    existing = next(p for p in (folder, *folder.parents) if p.exists())
+    if not existing.is_dir() or not os.access(existing, os.W_OK | os.X_OK):
+        raise ValueError(f"cannot write the report into {folder}: {existing} is not a writable folder")
+
+
 def write(path: Path = REPORT, halving: bool = True, workers: int | None = None, log=sys.stderr) -> Path:
-    """Run every scenario and write docs/reproduction.md (with the period-halving runs when ``halving``).
+    """Run every scenario and write docs/reproduction.md (with the period-halving runs when ``halving``), after
+    ``check_inputs`` (ValueError before any run).
 
     Parameters
     ----------
@@ -558,5 +583,6 @@ def write(path: Path = REPORT, halving: bool = True, workers: int | None = None,
     -------
     Path
     """
+    check_inputs(path)
     text = _build(halving, workers, path.parent / "figures", log)
     return write_atomically(path, lambda tmp: tmp.write_text(text, encoding="utf-8"))

@@ -11,7 +11,10 @@ last ``BALANCE_WINDOW`` seconds, both angles stay within ``BALANCE_ANGLE_DEG`` o
 both rates within ``BALANCE_RATE``; ``time_to_balance`` is the first output instant from which
 that holds to the end of the run. A run that the model stops (a non-finite torque or state,
 a division by zero in a control law, too many limit events in a sub-step) is a row with
-``error`` 1, balanced 0 and NaN numbers.
+``error`` 1, balanced 0 and NaN numbers. Ctrl-C stops a sweep: the runs not finished are not
+waited for (a local cluster's workers are ended), and ``Interrupted`` carries the table of every
+point, the finished runs' numbers and the rest as rows with ``error`` 2 (not run), which
+``acrobike roa`` and ``sweep`` write as their CSV (no plot) before exiting with code 130.
 """
 
 from __future__ import annotations
@@ -104,6 +107,28 @@ def failed() -> dict[str, float]:
     return {name: math.nan for name in RESULT_FIELDS} | {"balanced": 0, "error": 1}
 
 
+def not_run() -> dict[str, float]:
+    """The result of a run a Ctrl-C left undone: error 2, balanced 0, no numbers."""
+    return failed() | {"error": 2}
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C stopped a sweep; ``results`` (``run_points``) or ``table`` (``roa_map``, ``sweep``) hold every
+    point: the finished runs' numbers, the rest ``not_run()`` (error 2).
+
+    Parameters
+    ----------
+    results : list of dict
+        Per point, in the order of the points.
+    """
+
+    def __init__(self, results: list[dict[str, float]]):
+        self.results = results
+        self.table: np.ndarray | None = None
+        self.done = sum(r["error"] != 2 for r in results)
+        super().__init__(f"interrupted after {self.done} of {len(results)} runs")
+
+
 def run_point(scenario: Scenario, assignments: Sequence[str]) -> dict[str, float]:
     """One direct simulation of ``scenario`` with ``instance.name=value`` assignments, evaluated.
 
@@ -158,6 +183,22 @@ def _run_chunk(scenario: Scenario, chunk: list[tuple[str, ...]], engine: str) ->
     return [run_point(scenario, a) for a in chunk]
 
 
+@contextlib.contextmanager
+def _sigint_ignored():
+    """SIGINT ignored while the block runs (in the main thread; elsewhere there are no signal handlers)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 @dataclass
 class Cluster:
     """A Dask client: on an existing scheduler (``address``) or on a local cluster, one process per core."""
@@ -175,12 +216,30 @@ class Cluster:
                 raise ValueError(f"no Dask scheduler at {self.address}: {exc}") from None
             self.cluster = None
         else:
+            import logging
             import os
 
-            self.cluster = LocalCluster(n_workers=self.workers or os.cpu_count() or 1, threads_per_worker=1,
-                                        processes=True, dashboard_address=":0")
+            # the workers start with SIGINT ignored (and keep it so): Ctrl-C on a terminal reaches every process
+            # of its group, and only this one is to stop the sweep; no warnings when it stops busy workers
+            with _sigint_ignored():
+                self.cluster = LocalCluster(n_workers=self.workers or os.cpu_count() or 1, threads_per_worker=1,
+                                            processes=True, dashboard_address=":0", silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
         return self.client
+
+    def stop_workers(self) -> None:
+        """End a local cluster's worker processes at once (SIGTERM), busy or not: after Ctrl-C, the runs they are
+        in are not waited for. An existing cluster's workers are left running."""
+        import os
+        import signal
+
+        if self.cluster is None:
+            return
+        for nanny in list(self.cluster.workers.values()):
+            pid = getattr(getattr(nanny.process, "process", None), "pid", None)   # the nanny's worker process
+            if pid is not None:
+                with contextlib.suppress(OSError):
+                    os.kill(pid, signal.SIGTERM)
 
     def __exit__(self, *exc):
         self.client.close()
@@ -198,7 +257,8 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
     else a local one with ``workers`` processes (default: one per core). The first and last points
     (a grid's corners) are checked before anything runs, so a bad name or an out-of-range grid
     raises ValueError at once; a bad Monte Carlo draw raises it from its worker. ``progress``: a
-    tqdm bar on stderr (default: when stderr is a terminal).
+    tqdm bar on stderr (default: when stderr is a terminal). Ctrl-C (SIGINT, in the main thread) stops it:
+    ``Interrupted`` with every point's result, ``not_run()`` (error 2) for the runs not finished.
 
     Parameters
     ----------
@@ -222,6 +282,11 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
     -------
     list of dict
         Per point: balanced, time_to_balance, peak_tau, peak_i_a, final angles, late angles, error.
+
+    Raises
+    ------
+    Interrupted
+        On Ctrl-C (a KeyboardInterrupt), with the results so far.
     """
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
@@ -231,22 +296,46 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
         from .batch import prepare
 
         prepare(announce=lambda text: print(text, file=sys.stderr))
-    from distributed import as_completed
     from tqdm import tqdm
+
+    from .interrupt import StopOnSigint
 
     size = POINTS_PER_TASK[engine]
     chunks = [points[i:i + size] for i in range(0, len(points), size)]
     show = sys.stderr.isatty() if progress is None else progress
     results: list[list[dict[str, float]] | None] = [None] * len(chunks)
-    with contextlib.nullcontext(client) if client else Cluster(scheduler, workers) as client, \
+    cluster = None if client else Cluster(scheduler, workers)
+    with StopOnSigint() as stop, contextlib.nullcontext(client) if client else cluster as client, \
             tqdm(total=len(points), disable=not show, unit="run") as bar:
         scattered = client.scatter(scenario, broadcast=True, hash=False)
         futures = {client.submit(_run_chunk, scattered, chunk, engine, pure=False): i
                    for i, chunk in enumerate(chunks)}
-        for future in as_completed(futures):
-            results[futures[future]] = future.result()
-            bar.update(len(chunks[futures[future]]))
-    return [r for chunk in results for r in chunk]
+        for future, i in _completed(futures, stop):
+            results[i] = future.result()
+            bar.update(len(chunks[i]))
+        if stop():
+            client.cancel(list(futures))
+            if cluster is not None:
+                cluster.stop_workers()
+    done = [r for chunk, result in zip(chunks, results, strict=True) for r in (result or [not_run()] * len(chunk))]
+    if stop():
+        raise Interrupted(done)
+    return done
+
+
+def _completed(futures: dict, stop: Callable[[], bool], poll: float = 0.2):
+    """Yield (future, value) of ``futures`` as each finishes, until all have or ``stop()`` is true (checked every
+    ``poll`` seconds)."""
+    from distributed import TimeoutError, wait
+
+    pending = set(futures)
+    while pending and not stop():
+        try:
+            done, pending = wait(pending, timeout=poll, return_when="FIRST_COMPLETED")
+        except TimeoutError:
+            continue
+        for future in done:
+            yield future, futures[future]
 
 
 # ----- region of attraction ---------------------------------------------------------------------
@@ -271,7 +360,7 @@ def roa_map(scenario: Scenario, theta_b_deg, theta_p_deg, omega_b=(0.0,), omega_
     """
     grid = [(tb, tp, wb, wp) for tb in theta_b_deg for tp in theta_p_deg for wb in omega_b for wp in omega_p]
     points = [tuple(f"{key}={float(v)!r}" for (_, key), v in zip(ROA_AXES, start, strict=True)) for start in grid]
-    return _table([name for name, _ in ROA_AXES], grid, run_points(scenario, points, **run))
+    return _run_table([name for name, _ in ROA_AXES], grid, scenario, points, run)
 
 
 # ----- parameter sweeps and Monte Carlo ---------------------------------------------------------
@@ -342,7 +431,7 @@ def sweep(scenario: Scenario, vary: dict[str, Sequence[float]] | None = None, mo
     centres = {name: scenario_value(scenario, name) for name in spread}
     rows = [g + drawn for g in grid for drawn in monte_carlo_draws(centres, spread, max(1, monte_carlo), rng)]
     points = [tuple(f"{n}={float(v)!r}" for n, v in zip(names, row, strict=True)) for row in rows]
-    return _table(names, rows, run_points(scenario, points, **run))
+    return _run_table(names, rows, scenario, points, run)
 
 
 def monte_carlo_draws(centres: dict[str, float], spread: dict[str, float], count: int,
@@ -388,6 +477,16 @@ def parse_spread(text: str) -> tuple[str, float]:
     return name.strip(), float(value)
 
 
+def _run_table(names: list[str], inputs: list[tuple[float, ...]], scenario: Scenario, points: list[tuple[str, ...]],
+               run: dict) -> np.ndarray:
+    """``run_points`` as a table (``_table``); on Ctrl-C, ``Interrupted`` with the table of every point."""
+    try:
+        return _table(names, inputs, run_points(scenario, points, **run))
+    except Interrupted as exc:
+        exc.table = _table(names, inputs, exc.results)
+        raise
+
+
 def _table(names: list[str], inputs: list[tuple[float, ...]], results: list[dict[str, float]]) -> np.ndarray:
     fields = list(results[0]) if results else []
     dtype = [(n.replace(".", "_"), "f8") for n in names] + [(f, "i4" if f in ("balanced", "error") else "f8")
@@ -425,7 +524,7 @@ def summary_line(table: np.ndarray) -> str:
     """One line for the console: how many runs balanced and what fraction."""
     n = len(table)
     line = f"{int(np.sum(table['balanced']))} of {n} runs balanced ({100 * success_fraction(table):.1f} %)"
-    errors = int(np.sum(table["error"])) if "error" in (table.dtype.names or ()) else 0
+    errors = int(np.sum(table["error"] == 1)) if "error" in (table.dtype.names or ()) else 0
     return line + (f"; {errors} stopped by the model (error 1: non-finite torque or state, or too many limit "
                    f"events)" if errors else "")
 

@@ -68,3 +68,14 @@ def test_the_wheel_runs_from_any_directory(installed):
     valid = _run(installed, "validate")
     assert valid.returncode == 0, valid.stdout + valid.stderr
     assert valid.stdout.count(": valid") == 4
+
+
+def test_the_report_is_refused_before_any_run_without_a_source_checkout(installed):
+    """Installed, `acrobike report` has no docs/reproduction.in.md: one line, exit code 2, nothing written into
+    site-packages."""
+    bin_dir, _, _ = installed
+    refused = _run(installed, "report", timeout=120)
+    assert refused.returncode == 2, refused.stderr
+    assert refused.stderr.count("\n") == 1 and "of a source checkout" in refused.stderr, refused.stderr
+    site = Path(sysconfig.get_path("purelib", vars={"base": str(bin_dir.parent), "platbase": str(bin_dir.parent)}))
+    assert (site / "orchestrator").is_dir() and not (site / "docs").exists()

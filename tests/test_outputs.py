@@ -5,8 +5,11 @@ from __future__ import annotations
 import json
 import multiprocessing
 import os
+import re
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -95,3 +98,120 @@ def test_four_concurrent_runs_into_one_folder_leave_one_runs_matching_files(tmp_
     (assignment,) = json.loads((tmp_path / "default.json").read_text(encoding="utf-8"))["set"]
     assert assignment == f"plant.theta_b0_deg={table['theta_b_deg'][0]:g}", assignment
     assert sorted(p.name for p in tmp_path.iterdir()) == ["default.csv", "default.json"]
+
+
+def _bar_count(text: str) -> int:
+    """The runs done in the last tqdm update of a stderr text (``N/M [``), 0 before the first."""
+    counts = re.findall(r"(\d+)/\d+ \[", text)
+    return int(counts[-1]) if counts else 0
+
+
+@pytest.mark.slow
+def test_ctrl_c_in_a_sweep_writes_the_finished_runs_and_says_so_in_one_line(tmp_path):
+    """SIGINT to the whole process group (as a terminal's Ctrl-C) once the first 100 runs are done: exit code 130,
+    one line and no traceback, and roa.csv with every start: the finished ones (error 0 or 1), the rest error 2."""
+    process = subprocess.Popen(
+        [str(ACROBIKE), "roa", "default", "--set", "disturbance.magnitude=0", "--theta-b-deg=-1:1:20",
+         "--theta-p-deg=-2:2:20", "--stop-time", "1", "--workers", "1", "--progress", "--out", str(tmp_path)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    err = b""
+    deadline = time.monotonic() + 240
+    while _bar_count(err.decode()) < 100 and time.monotonic() < deadline and process.poll() is None:
+        err += os.read(process.stderr.fileno(), 4096)
+    assert _bar_count(err.decode()) >= 100, err.decode()
+    os.killpg(process.pid, signal.SIGINT)
+    out, rest = process.communicate(timeout=60)
+    text = (err + rest).decode()
+    assert process.returncode == 130, text
+    assert "Traceback" not in text and "distributed" not in text, text
+    lines = [line for line in re.split(r"[\r\n]+", text) if line.strip() and not re.search(r"\d+/\d+ \[", line)]
+    assert len(lines) == 1 and lines[0].startswith("acrobike: interrupted (Ctrl-C) after "), lines
+    done = int(re.search(r"after (\d+) of 400 runs", lines[0]).group(1))
+    table = np.genfromtxt(tmp_path / "roa.csv", delimiter=",", names=True)
+    assert len(table) == 400 and 100 <= done < 400
+    assert np.sum(table["error"] != 2) == done and np.all(np.isnan(table["peak_tau"][table["error"] == 2]))
+    assert np.all(np.isfinite(table["peak_tau"][table["error"] == 0]))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["roa.csv"], "no plot after Ctrl-C"
+
+
+class _Stop(Exception):
+    """Raised by a stand-in for the workers' start: the order of calls up to it is what a test checks."""
+
+
+def _record_prepare(monkeypatch, calls):
+    from orchestrator import batch
+
+    def prepare(announce=print):
+        calls.append("prepare")
+        announce("compiling the batch engine, once: about a minute")
+
+    monkeypatch.setattr(batch, "prepare", prepare)
+
+
+@pytest.mark.parametrize("argv, module, workers", [
+    (["roa", "default", "--theta-b-deg", "0:1:2", "--theta-p-deg", "0", "--stop-time", "0.5"], "distributed",
+     "LocalCluster"),
+    (["sweep", "default", "--vary", "controller.kp=500:700:2", "--stop-time", "0.5"], "distributed", "LocalCluster"),
+    (["report", "--no-halving"], "orchestrator.report", "ProcessPoolExecutor"),
+], ids=["roa", "sweep", "report"])
+def test_the_engine_is_compiled_in_the_parent_and_said_so_before_the_workers_start(argv, module, workers,
+                                                                                  monkeypatch, capsys, tmp_path):
+    """roa and sweep (their local Dask cluster) and report (its process pool): batch.prepare first, its line on
+    stderr, then the workers."""
+    import importlib
+
+    from orchestrator.cli import main
+
+    calls = []
+    _record_prepare(monkeypatch, calls)
+
+    def start(*args, **kwargs):
+        calls.append("workers")
+        raise _Stop
+
+    monkeypatch.setattr(importlib.import_module(module), workers, start)
+    out = tmp_path / "report.md" if argv[0] == "report" else tmp_path
+    with pytest.raises(_Stop):
+        main([*argv, "--out", str(out)])
+    assert calls == ["prepare", "workers"]
+    assert capsys.readouterr().err == "compiling the batch engine, once: about a minute\n"
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_prepare_says_it_compiles_only_when_the_build_is_not_cached(monkeypatch):
+    from orchestrator import batch, engine
+
+    monkeypatch.setattr(engine, "available", lambda: True)
+    monkeypatch.setattr(batch, "simulate_batch", lambda *args, **kwargs: None)
+    lines = []
+    for cached in (False, True):
+        monkeypatch.setattr(batch, "_ready", False)
+        monkeypatch.setattr(engine, "cached", lambda function, cached=cached: cached)
+        batch.prepare(announce=lines.append)
+    assert lines == ["compiling the batch engine, once: about a minute"]
+
+
+def test_the_report_of_an_installed_package_is_refused_before_any_run(monkeypatch, capsys, tmp_path):
+    """Installed, the package has no docs/ beside it: `acrobike report` says so in one line, exit code 2, and
+    neither runs anything nor writes into the package's folder."""
+    from orchestrator import report
+    from orchestrator.cli import main
+
+    site = tmp_path / "site-packages"
+    monkeypatch.setattr(report, "TEMPLATE", site / "docs" / "reproduction.in.md")
+    monkeypatch.setattr(report, "REPORT", site / "docs" / "reproduction.md")
+    monkeypatch.setattr(report, "_run_all", lambda *args, **kwargs: pytest.fail("ran before checking its inputs"))
+    assert main(["report"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "reproduction.in.md in docs/ of a source checkout" in err, err
+    assert not site.exists()
+
+
+def test_a_report_into_a_folder_that_cannot_be_written_is_refused_before_any_run(monkeypatch, capsys, tmp_path):
+    from orchestrator import report
+    from orchestrator.cli import main
+
+    monkeypatch.setattr(report, "_run_all", lambda *args, **kwargs: pytest.fail("ran before checking its inputs"))
+    (tmp_path / "file").write_text("")
+    assert main(["report", "--out", str(tmp_path / "file" / "report.md")]) == 2
+    assert "is not a writable folder" in capsys.readouterr().err
