@@ -215,3 +215,51 @@ def test_a_report_into_a_folder_that_cannot_be_written_is_refused_before_any_run
     (tmp_path / "file").write_text("")
     assert main(["report", "--out", str(tmp_path / "file" / "report.md")]) == 2
     assert "is not a writable folder" in capsys.readouterr().err
+
+
+def _fake_table(names, count):
+    from orchestrator import sweeps
+
+    inputs = [tuple(float(i) for _ in names) for i in range(count)]
+    results = [sweeps.failed() | {"error": 0, "balanced": i % 2, "peak_tau": 1.0 + i} for i in range(count)]
+    return sweeps._table(names, inputs, results)
+
+
+def test_roa_and_sweep_tags_keep_their_files_apart(monkeypatch, capsys, tmp_path):
+    from orchestrator import sweeps
+    from orchestrator.cli import main
+
+    monkeypatch.setattr(sweeps, "roa_map", lambda *a, **k: _fake_table([n for n, _ in sweeps.ROA_AXES], 3))
+    monkeypatch.setattr(sweeps, "sweep", lambda *a, **k: _fake_table(["controller.kp"], 2))
+    roa = ["roa", "default", "--theta-b-deg", "0:1:3", "--theta-p-deg", "0", "--out", str(tmp_path)]
+    sweep = ["sweep", "default", "--vary", "controller.kp=500:700:2", "--out", str(tmp_path)]
+    assert main([*roa, "--tag", "a"]) == 0 and main(roa) == 0 and main([*sweep, "--tag", "b"]) == 0
+    assert f"map: {tmp_path / 'roa-a.csv'}, {tmp_path / 'roa-a.png'}" in capsys.readouterr().out
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["roa-a.csv", "roa-a.png", "roa.csv", "roa.png",
+                                                          "sweep-b.csv", "sweep-b.png"]
+    assert len((tmp_path / "roa-a.csv").read_text().splitlines()) == 4
+    assert (tmp_path / "sweep-b.csv").read_text().startswith("controller_kp,balanced,")
+    monkeypatch.setattr(sweeps, "roa_map", lambda *a, **k: pytest.fail("ran before checking --tag"))
+    assert main([*roa, "--tag", "a/b"]) == 2
+    assert "--tag takes letters" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_concurrent_roa_maps_into_one_folder_leave_one_whole_map(tmp_path):
+    """Three `acrobike roa` of 1, 2 and 3 starts at once into one folder: roa.csv is one of them, whole."""
+    from distributed import LocalCluster
+    from PIL import Image
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
+        runs = {n: _acrobike("roa", "default", f"--theta-b-deg=0:0.2:{n}", "--theta-p-deg", "0", "--stop-time", "0.5",
+                             "--scheduler", cluster.scheduler_address, "--out", str(tmp_path)) for n in (1, 2, 3)}
+        for run in runs.values():
+            out, err = run.communicate(timeout=300)
+            assert run.returncode == 0 and "Traceback" not in err, err
+    table = np.atleast_1d(np.genfromtxt(tmp_path / "roa.csv", delimiter=",", names=True, invalid_raise=True))
+    assert len(table) in runs
+    np.testing.assert_allclose(table["theta_b_deg"], np.linspace(0.0, 0.2, len(table)), rtol=0, atol=1e-12)
+    assert np.all(table["error"] == 0) and np.all(np.isfinite(table["peak_tau"]))
+    with Image.open(tmp_path / "roa.png") as png:
+        png.verify()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["roa.csv", "roa.png"]
