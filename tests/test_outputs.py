@@ -235,8 +235,9 @@ def test_roa_and_sweep_tags_keep_their_files_apart(monkeypatch, capsys, tmp_path
     sweep = ["sweep", "default", "--vary", "controller.kp=500:700:2", "--out", str(tmp_path)]
     assert main([*roa, "--tag", "a"]) == 0 and main(roa) == 0 and main([*sweep, "--tag", "b"]) == 0
     assert f"map: {tmp_path / 'roa-a.csv'}, {tmp_path / 'roa-a.png'}" in capsys.readouterr().out
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["roa-a.csv", "roa-a.png", "roa.csv", "roa.png",
-                                                          "sweep-b.csv", "sweep-b.png"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["roa-a.csv", "roa-a.json", "roa-a.png", "roa.csv",
+                                                          "roa.json", "roa.png", "sweep-b.csv", "sweep-b.json",
+                                                          "sweep-b.png"]
     assert len((tmp_path / "roa-a.csv").read_text().splitlines()) == 4
     assert (tmp_path / "sweep-b.csv").read_text().startswith("controller_kp,balanced,")
     monkeypatch.setattr(sweeps, "roa_map", lambda *a, **k: pytest.fail("ran before checking --tag"))
