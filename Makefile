@@ -96,3 +96,8 @@ bench-sweep: $(STAMP) $(FMU_STAMP) $(BATCH_STAMP)
 
 bench-optimize: $(STAMP)
 	$(PY) -m orchestrator.bench_optimize
+
+# the robustness benchmark's leaderboard of the built-in strategies: docs/benchmark.md from docs/benchmark.in.md
+.PHONY: benchmark
+benchmark: $(STAMP) $(BATCH_STAMP)
+	$(PY) -m orchestrator.benchmark
