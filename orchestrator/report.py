@@ -465,8 +465,10 @@ def _cost(name: str) -> float:
     return s.stop_time / s.rates.base
 
 
-def _run_all(jobs: list[tuple[str, dict]], workers: int | None = None, log=sys.stderr) -> dict:
-    """Run the jobs in worker processes, longest first; returns {(name, changes as key): rows}."""
+def _run_all(jobs: list[tuple[str, dict]], workers: int | None = None, log=None) -> dict:
+    """Run the jobs in worker processes, longest first; returns {(name, changes as key): rows}. Progress lines go
+    to ``log`` (default: the current sys.stderr)."""
+    log = log or sys.stderr
     from .batch import prepare
 
     order = sorted(jobs, key=lambda j: -_cost(j[0]) / j[1].get("period_factor", 1.0))
@@ -483,7 +485,7 @@ def _key(name: str, changes: dict) -> tuple:
     return name, tuple(sorted((k, tuple(v) if isinstance(v, (list, tuple)) else v) for k, v in changes.items()))
 
 
-def _build(halving: bool = True, workers: int | None = None, figures: Path = FIGURES, log=sys.stderr) -> str:
+def _build(halving: bool = True, workers: int | None = None, figures: Path = FIGURES, log=None) -> str:
     """Run everything and return the report's text (plots written to ``figures``)."""
     names = _thesis_scenario_names()
     jobs = [(n, {}) for n in names]
@@ -546,7 +548,7 @@ def check_inputs(path: Path) -> None:
         raise ValueError(f"cannot write the report into {folder}: {existing} is not a writable folder")
 
 
-def write(path: Path = REPORT, halving: bool = True, workers: int | None = None, log=sys.stderr) -> Path:
+def write(path: Path = REPORT, halving: bool = True, workers: int | None = None, log=None) -> Path:
     """Run every scenario and write docs/reproduction.md (with the period-halving runs when ``halving``), after
     ``check_inputs`` (ValueError before any run).
 
@@ -558,8 +560,8 @@ def write(path: Path = REPORT, halving: bool = True, workers: int | None = None,
         Also run every thesis-timing scenario at half its period.
     workers : int, optional
         Processes for the runs (default: one per core).
-    log : file
-        Where progress lines go.
+    log : file, optional
+        Where progress lines go (default: the current sys.stderr).
 
     Returns
     -------

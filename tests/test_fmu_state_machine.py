@@ -144,8 +144,12 @@ def test_get_real_right_after_instantiate_is_an_error(load):
 
 
 def _attributes(o) -> dict:
-    """An object's own attributes (no __getattr__: ctypes' library loaders load a library by name)."""
-    d = getattr(type(o), "__dictoffset__", 0) and object.__getattribute__(o, "__dict__")
+    """An object's own attributes (no __getattr__: ctypes' library loaders load a library by name); none for an
+    object whose type reserves a __dict__ it does not have (asyncio's C futures)."""
+    try:
+        d = getattr(type(o), "__dictoffset__", 0) and object.__getattribute__(o, "__dict__")
+    except AttributeError:
+        return {}
     return d if isinstance(d, dict) else {}
 
 

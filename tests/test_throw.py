@@ -121,4 +121,6 @@ def test_sweeps_of_the_learned_throw_run_on_both_engines_alike():
     runs = {engine: sweeps.run_points(scenario, [("plant.theta_p0_deg=0.5",)], workers=1, progress=False,
                                       engine=engine) for engine in ("batch", "scalar")}
     assert runs["batch"][0]["balanced"] == 1 and runs["batch"][0]["error"] == 0
-    assert runs["batch"] == runs["scalar"]
+    assert math.isnan(runs["batch"][0]["peak_i_a"])   # no drive: no current
+    assert np.array_equal(list(runs["batch"][0].values()), list(runs["scalar"][0].values()), equal_nan=True)
+    assert list(runs["batch"][0]) == list(runs["scalar"][0])
