@@ -114,11 +114,13 @@ class Batch:
 
 
 @kernel
-def _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a):
+def _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a, seen):
     trace[r, 0], trace[r, 1], trace[r, 2] = t, x[0] * RAD_TO_DEG, x[1] * RAD_TO_DEG
     trace[r, 3], trace[r, 4] = x[2], x[3]
     trace[r, 5], trace[r, 6], trace[r, 7], trace[r, 8] = tau, tau_ref, tau_d, mode
     trace[r, 9], trace[r, 10], trace[r, 11], trace[r, 12] = at_b, at_p, i_a, v_a
+    trace[r, 13], trace[r, 14] = seen[0] * RAD_TO_DEG, seen[1] * RAD_TO_DEG
+    trace[r, 15], trace[r, 16] = seen[2], seen[3]
 
 
 @kernel
@@ -152,10 +154,10 @@ def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep, written)
     pulse_end = X[D_START] + X[D_DUR] - TIME_TOL if X[D_DUR] > 0.0 and X[D_MAG] != 0.0 else -math.inf
     for k in range(n_steps + 1):
         t = k * h
+        if not has_sensors:   # the controller sees the state (recorded at every row, the last one too)
+            seen = x
         if k < n_steps:
-            if not has_sensors:
-                seen = x
-            elif k % n_sens == 0:
+            if has_sensors and k % n_sens == 0:
                 n_first, n_end = sample_range(S.sample_period, t, n_sens * h, n_sens_next)
                 for n in range(n_first, n_end):
                     sensed = sk.measure(S, n, x, sensed, ring)
@@ -184,7 +186,7 @@ def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep, written)
             else 0.0
         if k % n_out == 0:
             if keep:
-                _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a)
+                _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a, seen)
             ev = balance.observe(ev, t, x[0] * RAD_TO_DEG, x[1] * RAD_TO_DEG, x[2], x[3], tau, i_a, late_from,
                                  criterion)
             r += 1
@@ -209,7 +211,8 @@ def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep, written)
                                          x[2], x[3], tau, i_a, late_from, criterion)
                     if keep:
                         for j in range(r, rows_end):
-                            _record(trace, j, (j * n_out) * h, x, tau, tau_ref, 0.0, mode, at_b, at_p, i_a, v_a)
+                            _record(trace, j, (j * n_out) * h, x, tau, tau_ref, 0.0, mode, at_b, at_p, i_a, v_a,
+                                    x)
                     r = rows_end
                     written[0] = r
                 break

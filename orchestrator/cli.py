@@ -215,7 +215,8 @@ def _write_run(out: Path, stem: str, scenario, rows, info: dict, ssp: Path | Non
     from .recording import Outputs, write_csv
 
     with Outputs(out) as outputs:
-        csv = outputs.add(f"{stem}.csv", lambda tmp: write_csv(tmp, rows, with_motor="motor" in scenario.instances))
+        csv = outputs.add(f"{stem}.csv", lambda tmp: write_csv(tmp, rows, with_motor="motor" in scenario.instances,
+                                                               with_sensors="sensors" in scenario.instances))
         sidecar = outputs.add(f"{stem}.json", lambda tmp: write_sidecar(tmp, info))
         system = ""
         if ssp is not None:

@@ -39,6 +39,10 @@ RECORD_DTYPE = np.dtype(
         ("at_limit_p", "i4"),
         ("i_a", "f8"),
         ("v_a", "f8"),
+        ("theta_b_m_deg", "f8"),
+        ("theta_p_m_deg", "f8"),
+        ("omega_b_m", "f8"),
+        ("omega_p_m", "f8"),
     ]
 )
 
@@ -46,12 +50,14 @@ RECORD_DTYPE = np.dtype(
 #: The values of a row after t, ``record``'s arguments; a system file names where each comes from
 #: (its org.acrobike.record annotation, orchestrator.ssp).
 RECORD_VALUES = ("theta_b", "theta_p", "omega_b", "omega_p", "tau", "tau_ref", "tau_d", "mode", "at_limit_b",
-                 "at_limit_p", "i_a", "v_a")
+                 "at_limit_p", "i_a", "v_a", "theta_b_m", "theta_p_m", "omega_b_m", "omega_p_m")
 
 
-def record(t, theta_b, theta_p, omega_b, omega_p, tau, tau_ref, tau_d, mode, at_limit_b, at_limit_p, i_a, v_a):
-    """One row of RECORD_DTYPE: the plant's state at t (angles in degrees) and what acts on it over the
-    plant step from t. The direct simulation and the master record through it.
+def record(t, theta_b, theta_p, omega_b, omega_p, tau, tau_ref, tau_d, mode, at_limit_b, at_limit_p, i_a, v_a,
+           theta_b_m, theta_p_m, omega_b_m, omega_p_m):
+    """One row of RECORD_DTYPE: the plant's state at t (angles in degrees), what acts on it over the
+    plant step from t, and what the controller sees at t. The direct simulation and the master record
+    through it.
 
     Parameters
     ----------
@@ -67,13 +73,16 @@ def record(t, theta_b, theta_p, omega_b, omega_p, tau, tau_ref, tau_d, mode, at_
         The limit flags.
     i_a, v_a : float
         Armature current [A] and voltage [V] (0 without a drive).
+    theta_b_m, theta_p_m, omega_b_m, omega_p_m : float
+        What the controller sees [rad, rad/s]: the sensors' measured angles and estimated rates, the plant's
+        state without sensors.
 
     Returns
     -------
     tuple
     """
     return (t, math.degrees(theta_b), math.degrees(theta_p), omega_b, omega_p, tau, tau_ref, tau_d, mode,
-            at_limit_b, at_limit_p, i_a, v_a)
+            at_limit_b, at_limit_p, i_a, v_a, math.degrees(theta_b_m), math.degrees(theta_p_m), omega_b_m, omega_p_m)
 
 
 def base_steps(duration: float, base: float, what: str) -> int:
@@ -277,10 +286,10 @@ def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> 
     for k in range(n_steps + 1):
         t = k * h
         x = plant.x
+        if sensors is None:   # the controller sees the state (recorded at every row, the last one too)
+            seen = x
         if k < n_steps:
-            if sensors is None:
-                seen = x
-            elif k % n_sens == 0:
+            if sensors is not None and k % n_sens == 0:
                 seen = sensors.do_step(t, n_sens * h, x)
             if k % n_ctrl == 0:
                 tau_ref = ctrl.do_step(t, h_ctrl, seen)
@@ -296,7 +305,7 @@ def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> 
             if stop is not None and stop():
                 raise Interrupted(t)
             rows[r] = record(t, x[0], x[1], x[2], x[3], tau, tau_ref, tau_d, ctrl.mode, plant.at_limit_b,
-                             plant.at_limit_p, i_a, v_a)
+                             plant.at_limit_p, i_a, v_a, seen[0], seen[1], seen[2], seen[3])
             r += 1
         if k < n_steps and k % n_plant == 0:
             plant.step(h_plant, tau, tau_d)

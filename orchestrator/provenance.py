@@ -57,7 +57,7 @@ def describe(scenario: Scenario, assignments: list[str], direct: bool, fmu_dir: 
         "scenario_files": file_hashes(scenario),
         "controller_model": scenario.controller_model,
         "lqr": lqr_designs(scenario),
-        "units": column_units("motor" in scenario.instances),
+        "units": column_units("motor" in scenario.instances, "sensors" in scenario.instances),
         "path": "direct" if direct else "fmus",
         "fmus": fmus,
         "versions": {p: _version(p) for p in PACKAGES},

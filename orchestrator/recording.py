@@ -18,31 +18,42 @@ except ImportError:  # Windows: no flock
     fcntl = None
 
 MOTOR_COLUMNS = ("i_a", "v_a")
+#: What the controller sees: the sensors' measured angles and estimated rates (a trace of a system with the
+#: sensors has them; without sensors they are the plant's state).
+SENSOR_COLUMNS = ("theta_b_m_deg", "theta_p_m_deg", "omega_b_m", "omega_p_m")
 #: The unit of each column a trace may have (NAME.json's ``units``): SI, angles in degrees, mode and the
 #: at-limit flags without a unit ("1").
 UNITS = {"time": "s", "theta_b_deg": "deg", "theta_p_deg": "deg", "omega_b": "rad/s", "omega_p": "rad/s",
          "tau": "N m", "tau_ref": "N m", "tau_d": "N m", "mode": "1", "at_limit_b": "1", "at_limit_p": "1",
-         "i_a": "A", "v_a": "V"}
+         "i_a": "A", "v_a": "V", "theta_b_m_deg": "deg", "theta_p_m_deg": "deg", "omega_b_m": "rad/s",
+         "omega_p_m": "rad/s"}
 
 
-def column_units(with_motor: bool) -> dict[str, str]:
+def column_units(with_motor: bool, with_sensors: bool = False) -> dict[str, str]:
     """The units of a trace's CSV columns, as NAME.json records them.
 
     Parameters
     ----------
     with_motor : bool
         Whether the trace has the drive's columns (i_a, v_a).
+    with_sensors : bool
+        Whether it has the sensors' (``SENSOR_COLUMNS``).
 
     Returns
     -------
     dict
         Column name → unit.
     """
-    return {n: u for n, u in UNITS.items() if with_motor or n not in MOTOR_COLUMNS}
+    return {n: UNITS[n] for n in _kept(UNITS, with_motor, with_sensors)}
 
 
-def columns(rows: np.ndarray, with_motor: bool) -> list[str]:
-    """The CSV columns of a trace: the record's, without the motor's for the ideal-actuator system.
+def _kept(names, with_motor: bool, with_sensors: bool) -> list[str]:
+    return [n for n in names if (with_motor or n not in MOTOR_COLUMNS) and (with_sensors or n not in SENSOR_COLUMNS)]
+
+
+def columns(rows: np.ndarray, with_motor: bool, with_sensors: bool = False) -> list[str]:
+    """The CSV columns of a trace: the record's, without the motor's for the ideal-actuator system and without
+    the sensors' for a system without them.
 
     Parameters
     ----------
@@ -50,16 +61,17 @@ def columns(rows: np.ndarray, with_motor: bool) -> list[str]:
         RECORD_DTYPE rows.
     with_motor : bool
         Whether the system has the drive.
+    with_sensors : bool
+        Whether the system has the sensors.
 
     Returns
     -------
     list of str
     """
-    names = list(rows.dtype.names)
-    return names if with_motor else [n for n in names if n not in MOTOR_COLUMNS]
+    return _kept(rows.dtype.names, with_motor, with_sensors)
 
 
-def write_csv(path: Path, rows: np.ndarray, with_motor: bool) -> Path:
+def write_csv(path: Path, rows: np.ndarray, with_motor: bool, with_sensors: bool = False) -> Path:
     """Write recorded rows as CSV (atomically): integers as integers, the rest to 12 significant digits.
 
     Parameters
@@ -70,13 +82,16 @@ def write_csv(path: Path, rows: np.ndarray, with_motor: bool) -> Path:
         ``simulate``'s rows.
     with_motor : bool
         Keep the drive's columns (i_a, v_a); false for the ideal-actuator system.
+    with_sensors : bool
+        Keep what the controller sees (``SENSOR_COLUMNS``: the sensors' measured angles and estimated rates);
+        for a system with the sensors.
 
     Returns
     -------
     Path
         ``path``.
     """
-    return write_table(path, rows, columns(rows, with_motor))
+    return write_table(path, rows, columns(rows, with_motor, with_sensors))
 
 
 def write_table(path: Path, table: np.ndarray, names: list[str], digits: int = 12) -> Path:

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from controller.sensors import DRIFT, GYRO, IMU, POT, SensorParams, Sensors, gaussian
+from orchestrator.recording import SENSOR_COLUMNS
 from orchestrator.sensors_study import IDEAL, with_sensors
 
 T = 1e-3
@@ -222,7 +223,10 @@ def test_ideal_sensors_in_the_loop_change_no_number(name, fmu_dir):
     for kind in ({"direct": True}, {"fmu_dir": fmu_dir}):
         a, b = simulate(base, **kind), simulate(sensed, **kind)
         for column in a.dtype.names:
-            np.testing.assert_array_equal(a[column], b[column], err_msg=f"{kind} {column}")
+            # what the controller sees at the last row: the state, or the sensors' sample before it (no step
+            # from the end)
+            end = -1 if column in SENSOR_COLUMNS else None
+            np.testing.assert_array_equal(a[column][:end], b[column][:end], err_msg=f"{kind} {column}")
 
 
 def test_a_noisy_sensor_changes_the_run_alike_on_every_path(fmu_dir):
@@ -239,6 +243,26 @@ def test_a_noisy_sensor_changes_the_run_alike_on_every_path(fmu_dir):
         np.testing.assert_array_equal(batch[column], direct[column], err_msg=column)
     ideal = simulate(with_sensors("fig4_30_1khz", IDEAL, 0.5), direct=True)
     assert np.abs(direct["tau"] - ideal["tau"]).max() > 0.1
+
+
+def test_a_run_records_what_the_controller_sees(tmp_path):
+    """The trace's *_m columns: the sensors' measured angles and estimated rates with the sensors (within a few
+    noise σ of the state), the state itself without them; the CSV has them only for a system with sensors."""
+    from orchestrator.cli import main
+    from orchestrator.recording import read_result
+    from orchestrator.run import simulate
+
+    sigma_deg = 0.05
+    scenario = with_sensors("fig4_30_1khz", dict(IDEAL, imu_noise=math.radians(sigma_deg), seed=3), 0.5)
+    rows = simulate(scenario, direct=True)
+    error = rows["theta_b_m_deg"] - rows["theta_b_deg"]
+    assert 0.5 * sigma_deg < error[1:].std() < 1.5 * sigma_deg and np.abs(error).max() < 6 * sigma_deg
+    plain = simulate(with_sensors("fig4_30_1khz", IDEAL, 0.5).with_set([]), direct=True)
+    for seen, state in zip(SENSOR_COLUMNS, ("theta_b_deg", "theta_p_deg", "omega_b", "omega_p"), strict=True):
+        np.testing.assert_array_equal(plain[seen], plain[state], err_msg=seen)
+    for name, expected in (("default_sensors", set(SENSOR_COLUMNS)), ("default", set())):
+        assert main(["run", name, "--direct", "--stop-time", "0.05", "--out", str(tmp_path), "--quiet"]) == 0
+        assert set(read_result(tmp_path / f"{name}.csv").dtype.names) & set(SENSOR_COLUMNS) == expected, name
 
 
 #: Sensor sets that use every part of the model, for the batch engine.
