@@ -13,7 +13,7 @@ noise keeps a balancing controller from it. The categories:
 - ``sensors``: the sensors of ``default_sensors`` (potentiometer quantisation and noise, IMU noise, bias
   and drift, a seeded noise draw per run) between plant and controller;
 - ``delay``: the measurements delayed by 1 to 20 ms (whole samples, drawn uniformly);
-- ``pushes``: a push of 10 to 50 N m on the bicycle for 0.1 s, either way, starting between 1 s and 4 s,
+- ``pushes``: a push of 2 to 30 N m on the bicycle for 0.1 s, either way, starting between 1 s and 4 s,
   from rest upright (the balance must hold it or the swing-up win it back);
 - ``bicycle drive``: the 46 starts through the bicycle's own drive (72:1, 24 V, 14.7 A, Table 2.2);
 - ``swingup_motor drive``: the 46 starts through ``swingup_motor``'s drive (24:1, 48 V).
@@ -45,6 +45,9 @@ STOP_TIME = 10.0
 #: Up: the largest |θb| and |θp| over the last 0.5 s of the run [deg].
 UP_THETA_B_DEG, UP_THETA_P_DEG = 1.0, 5.0
 BASE = "swingup"
+#: The pushes' range [N m], for 0.1 s: the LQR holds up to about 4 N m, the PFL-LQR 6 N m; beyond, a controller
+#: must win the pendulum back from the stops.
+PUSH_N_M = (2.0, 30.0)
 #: The plant parameters the model categories perturb.
 MODEL_FIELDS = ("m_b", "m_p", "r_b", "r_p", "l")
 #: The 46 rest starts (θb0, θp0) [deg].
@@ -106,7 +109,7 @@ def cases(base: str = BASE) -> list[Case]:
     sensed = with_sensors(base, IDEAL, STOP_TIME)
     realistic = tuple(a for a in scenario_sensor_settings() if not a.startswith("sensors.seed="))
     pushes = []
-    for start, size, sign in zip(rng.uniform(1.0, 4.0, DRAWS), rng.uniform(10.0, 50.0, DRAWS),
+    for start, size, sign in zip(rng.uniform(1.0, 4.0, DRAWS), rng.uniform(*PUSH_N_M, DRAWS),
                                  rng.choice((-1.0, 1.0), DRAWS), strict=True):
         pushes.append((*_start(0.0, 0.0), f"disturbance.magnitude={float(sign * size)!r}",
                        f"disturbance.start={round(float(start), 3)!r}", "disturbance.duration=0.1"))
