@@ -1,4 +1,4 @@
-"""Build BicycleAcrobot.fmu, DCMotorDrive.fmu and Supervisor.fmu (``python -m fmus.build [--out DIR]``)."""
+"""Build BicycleAcrobot.fmu, DCMotorDrive.fmu, Supervisor.fmu and Sensors.fmu (``python -m fmus.build [--out DIR]``)."""
 
 from __future__ import annotations
 

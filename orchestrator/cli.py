@@ -556,6 +556,9 @@ def _cmd_report(args) -> int:
     return 0
 
 
+#: The balance criterion (orchestrator.criterion's numbers, which a test holds it to: the parser imports no numpy).
+BALANCE_HELP = ("balanced: both angles within 0.05 deg of upright and both rates within 0.01 rad/s over the last 0.5 s "
+                "of the run")
 CONTROLLER_HELP = ("a controller of your own in place of the Supervisor: FILE.fmu (FMI 2.0 co-simulation; inputs "
                    "theta_b, theta_p, omega_b, omega_p, output tau_ref), or FILE.py:Class / module:Class (a Python "
                    "controller, run in-process); docs/controllers.md")
@@ -609,8 +612,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_build_fmus)
     p = sub.add_parser("validate", help="validate the built FMUs with fmpy")
     p.set_defaults(func=_cmd_validate)
-    balanced = ("balanced: both angles within 0.05 deg of upright and both rates within 0.01 rad/s over the "
-                "last 0.5 s of the run")
+    balanced = BALANCE_HELP
     p = sub.add_parser("roa", help="region of attraction: run the scenario from every start of a grid",
                        description=f"Runs on Dask (a local cluster, a process per core, or --scheduler). {balanced}.")
     p.add_argument("scenario")

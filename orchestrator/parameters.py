@@ -1,11 +1,12 @@
-"""The parameters of the three blocks under their FMU variable names, checked and converted.
+"""The parameters of the blocks under their FMU variable names, checked and converted.
 
-Each instance of a system (``plant``, ``motor``, ``controller``) has the parameters of its
+Each instance of a system (``plant``, ``motor``, ``controller``, ``sensors``) has the parameters of its
 FMU, declared once in ``fmus.variables`` (type, unit, start, bounds, description, from the
 parameter classes' metadata). The same names drive the direct simulation, so a scenario
 means the same thing on both paths. Options that the Python classes hold as names are
 Integers here, as in the FMUs: ``limit_model`` 0 none, 1 thesis, 2 contact; ``control_mode``
-1 current, 2 voltage; ``strategy`` 1 lqr, 2 lai, 3 kobayashi, 4 pfl_pd, 5 pfl_lqr;
+1 current, 2 voltage; ``strategy`` 1 lqr, 2 lai, 3 kobayashi, 4 pfl_pd, 5 pfl_lqr, 6 learned_throw, 7 optimal_tracking
+(a scenario and ``--set`` may give them by name);
 ``u0_mode`` 0 zero, 1 sat, 2 atan, 3 tanh; ``pfl_inertia`` 1 Eq. 3.19, 2 the listings' J_tot.
 
 The controller carries its own model of the plant (the plant symbols ``m_b`` … ``gear_ratio``).

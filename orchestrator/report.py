@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 import os
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable
@@ -466,16 +465,21 @@ def _cost(name: str) -> float:
 
 
 def _run_all(jobs: list[tuple[str, dict]], workers: int | None = None, log=None) -> dict:
-    """Run the jobs in worker processes, longest first; returns {(name, changes as key): rows}. Progress lines go
-    to ``log`` (default: the current sys.stderr)."""
+    """Run the jobs on a local Dask cluster (``sweeps.Cluster``, ``workers`` processes), longest first; returns
+    {(name, changes as key): rows}. Progress lines go to ``log`` (default: the current sys.stderr)."""
     log = log or sys.stderr
+    from distributed import as_completed
+
     from .batch import prepare
+    from .sweeps import Cluster
 
     order = sorted(jobs, key=lambda j: -_cost(j[0]) / j[1].get("period_factor", 1.0))
     results = {}
     prepare(announce=lambda text: print(text, file=log, flush=True))   # once, before the workers load its build
-    with ProcessPoolExecutor(workers or os.cpu_count() or 1) as pool:
-        for i, (name, changes, rows) in enumerate(pool.map(_run_named, order), 1):
+    with Cluster(workers=workers) as client:   # the sweeps' local Dask cluster, a process per core
+        futures = client.map(_run_named, order, pure=False)
+        for i, future in enumerate(as_completed(futures), 1):
+            name, changes, rows = future.result()
             results[_key(name, changes)] = rows
             print(f"[{i}/{len(order)}] {name} {changes or ''}", file=log, flush=True)
     return results

@@ -7,8 +7,8 @@ objects, the classes the FMUs run, ``direct.run_blocks``, one run at a time): th
 last bit. The points run on a Dask cluster:
 a local one with a process per core by default, or an existing one given by its scheduler
 address (its workers need this package installed). A run counts as *balanced* when, over its
-last ``BALANCE_WINDOW`` seconds, both angles stay within ``BALANCE_ANGLE_DEG`` of upright and
-both rates within ``BALANCE_RATE``; ``time_to_balance`` is the first output instant from which
+last ``criterion.BALANCE_WINDOW`` seconds, both angles stay within ``criterion.BALANCE_ANGLE_DEG`` of upright and
+both rates within ``criterion.BALANCE_RATE``; ``time_to_balance`` is the first output instant from which
 that holds to the end of the run. A run that the model stops (a non-finite torque or state,
 a division by zero in a control law, too many limit events in a sub-step) is a row with
 ``error`` 1, balanced 0 and NaN numbers. Ctrl-C stops a sweep: the runs not finished are not
@@ -29,12 +29,10 @@ from typing import Callable, Sequence
 import numpy as np
 
 from . import criterion, recording
-from .criterion import BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW, CRITERION
+from .criterion import CRITERION
 from .parameters import parameters, si_name
 from .scenario import Scenario, disturbance_field, parse_value
 
-BALANCE_TEXT = (f"both angles within {BALANCE_ANGLE_DEG} deg of upright and both rates within {BALANCE_RATE} rad/s "
-                f"over the last {BALANCE_WINDOW} s of the run")
 #: Points per Dask task, by engine (and for a user's controller): enough to hide the task overhead, few enough to
 #: balance the cores.
 POINTS_PER_TASK = {"batch": 100, "scalar": 4, "controller": 1}

@@ -74,3 +74,16 @@ def test_an_unknown_controller_is_one_line_and_exit_code_2():
     run = subprocess.run([sys.executable, "-m", "orchestrator", "benchmark", "lqrr"], capture_output=True, text=True)
     assert run.returncode == 2
     assert "unknown controller 'lqrr'" in run.stderr and "Traceback" not in run.stderr
+
+
+@pytest.mark.slow
+def test_the_learned_throw_s_row_of_the_leaderboard_reproduces():
+    """docs/benchmark.md's row of learned_throw, run again: the same score in every category (seeded cases, the
+    batch engine's deterministic runs)."""
+    from pathlib import Path
+
+    row = next(line for line in (Path(__file__).parent.parent / "docs" / "benchmark.md").read_text().splitlines()
+               if line.startswith("| `learned_throw` |"))
+    published = [int(cell.strip(" %*")) for cell in row.split("|")[2:-2]]
+    result = benchmark.score("learned_throw", workers=2, progress=False)
+    assert [round(100 * result["categories"][c]["score"]) for c in benchmark.CATEGORIES] == published

@@ -84,3 +84,13 @@ def test_list_imports_nothing_heavy():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "[]"
+
+
+def test_the_parsers_balance_text_states_the_criterion_s_numbers():
+    """The CLI's help says the balance criterion in words of its own (the parser imports no numpy): the same
+    numbers as orchestrator.criterion's."""
+    from orchestrator.cli import BALANCE_HELP
+    from orchestrator.criterion import BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW
+
+    assert (f"within {BALANCE_ANGLE_DEG:g} deg of upright" in BALANCE_HELP and f"within {BALANCE_RATE:g} rad/s"
+            in BALANCE_HELP and f"last {BALANCE_WINDOW:g} s" in BALANCE_HELP)

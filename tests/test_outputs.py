@@ -152,12 +152,12 @@ def _record_prepare(monkeypatch, calls):
     (["roa", "default", "--theta-b-deg", "0:1:2", "--theta-p-deg", "0", "--stop-time", "0.5"], "distributed",
      "LocalCluster"),
     (["sweep", "default", "--vary", "controller.kp=500:700:2", "--stop-time", "0.5"], "distributed", "LocalCluster"),
-    (["report", "--no-halving"], "orchestrator.report", "ProcessPoolExecutor"),
+    (["report", "--no-halving"], "distributed", "LocalCluster"),
 ], ids=["roa", "sweep", "report"])
 def test_the_engine_is_compiled_in_the_parent_and_said_so_before_the_workers_start(argv, module, workers,
                                                                                   monkeypatch, capsys, tmp_path):
-    """roa and sweep (their local Dask cluster) and report (its process pool): batch.prepare first, its line on
-    stderr, then the workers."""
+    """roa, sweep and report (their local Dask cluster): batch.prepare first, its line on stderr, then the
+    workers."""
     import importlib
 
     from orchestrator.cli import main
