@@ -570,6 +570,16 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--fmu-dir", help="where the FMUs are (default: build/fmus of a checkout; installed, "
                                           "~/.cache/acrobike/fmus, built on first use)")
     sub = parser.add_subparsers(dest="command", required=True)
+    _add_trace_commands(sub)
+    _add_sweep_commands(sub)
+    _add_controller_commands(sub)
+    _add_optimize_command(sub)
+    _add_report_commands(sub)
+    return parser
+
+
+def _add_trace_commands(sub) -> None:
+    """list, run, show, plot, animate, build-fmus and validate."""
     p = sub.add_parser("list", help="list the scenarios by family")
     p.set_defaults(func=_cmd_list)
     p = sub.add_parser("run", help="run a scenario and write its CSV trace")
@@ -612,6 +622,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_build_fmus)
     p = sub.add_parser("validate", help="validate the built FMUs with fmpy")
     p.set_defaults(func=_cmd_validate)
+
+
+def _add_sweep_commands(sub) -> None:
+    """roa and sweep, and the options they share."""
     balanced = BALANCE_HELP
     p = sub.add_parser("roa", help="region of attraction: run the scenario from every start of a grid",
                        description=f"Runs on Dask (a local cluster, a process per core, or --scheduler). {balanced}.")
@@ -649,6 +663,10 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--engine", choices=("batch", "scalar"), default="batch",
                        help="batch: the models' kernels compiled, many runs per task (default); scalar: the "
                             "blocks as objects (the classes the FMUs run), one at a time; the same numbers")
+
+
+def _add_controller_commands(sub) -> None:
+    """benchmark and export-controller."""
     p = sub.add_parser("benchmark", help="score a controller on the robustness benchmark's fixed, seeded cases "
                                          "(docs/benchmark.md)")
     p.add_argument("controller", help="a built-in strategy (lqr, pfl_lqr, 'pfl_pd (u0 atan)', learned_throw, …), "
@@ -669,6 +687,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scenario", help="the scenario whose plant model gives the parameters' start values "
                                       "(default: Table 2.1's plant)")
     p.set_defaults(func=_cmd_export_controller)
+
+
+def _add_optimize_command(sub) -> None:
+    """optimize."""
     p = sub.add_parser("optimize", help="solve the swing-up from the scenario's start as an optimal-control "
                                         "problem on its drive (CasADi, IPOPT) and re-simulate the plan",
                        description="Writes DIR/optimize.json, DIR/trajectory.csv and DIR/trajectory.png; "
@@ -696,6 +718,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-check", action="store_true", help="skip the re-simulations")
     p.add_argument("--out", default="results/optimize", help="output folder (default: results/optimize)")
     p.set_defaults(func=_cmd_optimize)
+
+
+def _add_report_commands(sub) -> None:
+    """report and host-env."""
     p = sub.add_parser("report", help="run every claim and scenario and write docs/reproduction.md")
     p.add_argument("--out", help="the report's path (default: docs/reproduction.md of the source checkout; plots "
                                  "beside it in figures/); an installed package has no template and refuses")
@@ -704,7 +730,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_report)
     p = sub.add_parser("host-env", help="print LD_PRELOAD and PYTHONPATH for non-Python FMI hosts")
     p.set_defaults(func=_cmd_host_env)
-    return parser
 
 
 #: the options that take a number or an A:B:N range, which may start with a minus sign
