@@ -113,42 +113,57 @@ def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
     names = [sv.get("name") for sv in svs]
     if names != [v["name"] for v in spec.variables]:
         raise RuntimeError(f"{spec.name}: modelDescription variables {names} differ from the spec")
-    index = {n: i + 1 for i, n in enumerate(names)}
     used_units, used_types = set(), {}
     for sv in svs:
-        v = by_name[sv.get("name")]
-        sv.set("description", v["description"])
-        el = sv[0]
-        if v["type"] == "Real":
-            unit = v["unit"]
-            if unit not in UNITS:
-                raise RuntimeError(f"{spec.name}.{v['name']}: no UnitDefinition for unit {unit!r}")
-            used_units.add(unit)
-            if unit in DECLARED_TYPES:
-                tname, quantity = DECLARED_TYPES[unit]
-                used_types[tname] = (quantity, unit)
-                el.set("declaredType", tname)
-            el.set("unit", unit)
-            if unit in DISPLAY_UNITS:
-                el.set("displayUnit", DISPLAY_UNITS[unit][0])
-            for key in ("min", "max"):
-                if key in v:
-                    el.set(key, xml_double(v[key]))
-            if v["start"] is not None:
-                el.set("start", xml_double(v["start"]))
-            elif "start" in el.attrib:
-                del el.attrib["start"]
-        elif v["type"] == "Integer":
-            for key in ("min", "max"):
-                if key in v:
-                    el.set(key, str(int(v[key])))
-            if v["start"] is not None:
-                el.set("start", str(int(v["start"])))
-
+        _complete_variable(sv, by_name[sv.get("name")], spec.name, used_units, used_types)
     for tag in ("UnitDefinitions", "TypeDefinitions", "DefaultExperiment", "ModelStructure"):
         for el in root.findall(tag):
             root.remove(el)
+    td = _type_definitions(used_types)
+    new = {"UnitDefinitions": _unit_definitions(used_units), "TypeDefinitions": td if len(td) else None,
+           "DefaultExperiment": ET.Element("DefaultExperiment",
+                                           {k: repr(float(v)) for k, v in spec.default_experiment.items()}),
+           "ModelStructure": _model_structure(spec, svs)}
+    _put_in_order(root, new, spec.name)
+    ET.indent(root, space="  ")
+    return ET.tostring(root, encoding="UTF-8", xml_declaration=True) + b"\n"
 
+
+def _complete_variable(sv, v: dict, fmu: str, used_units: set, used_types: dict) -> None:
+    """One ScalarVariable's description, and for a Real its declared type, unit, display unit, bounds and exact
+    start (for an Integer its bounds and start), from its spec entry ``v``; the units and types it uses are added
+    to ``used_units`` and ``used_types``."""
+    sv.set("description", v["description"])
+    el = sv[0]
+    if v["type"] == "Real":
+        unit = v["unit"]
+        if unit not in UNITS:
+            raise RuntimeError(f"{fmu}.{v['name']}: no UnitDefinition for unit {unit!r}")
+        used_units.add(unit)
+        if unit in DECLARED_TYPES:
+            tname, quantity = DECLARED_TYPES[unit]
+            used_types[tname] = (quantity, unit)
+            el.set("declaredType", tname)
+        el.set("unit", unit)
+        if unit in DISPLAY_UNITS:
+            el.set("displayUnit", DISPLAY_UNITS[unit][0])
+        for key in ("min", "max"):
+            if key in v:
+                el.set(key, xml_double(v[key]))
+        if v["start"] is not None:
+            el.set("start", xml_double(v["start"]))
+        elif "start" in el.attrib:
+            del el.attrib["start"]
+    elif v["type"] == "Integer":
+        for key in ("min", "max"):
+            if key in v:
+                el.set(key, str(int(v[key])))
+        if v["start"] is not None:
+            el.set("start", str(int(v["start"])))
+
+
+def _unit_definitions(used_units: set):
+    """The UnitDefinitions element of the units used: SI base-unit exponents, factor and display unit."""
     ud = ET.Element("UnitDefinitions")
     for u in sorted(used_units):
         exps, factor = UNITS[u]
@@ -160,6 +175,11 @@ def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
         if u in DISPLAY_UNITS:
             name, factor = DISPLAY_UNITS[u]
             ET.SubElement(ue, "DisplayUnit", name=name, factor=repr(factor))
+    return ud
+
+
+def _type_definitions(used_types: dict):
+    """The TypeDefinitions element of the declared types used: name -> (quantity, unit)."""
     td = ET.Element("TypeDefinitions")
     for tname in sorted(used_types):
         quantity, unit = used_types[tname]
@@ -167,8 +187,15 @@ def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
         real = ET.SubElement(st, "Real", quantity=quantity, unit=unit)
         if unit in DISPLAY_UNITS:
             real.set("displayUnit", DISPLAY_UNITS[unit][0])
-    de = ET.Element("DefaultExperiment", {k: repr(float(v)) for k, v in spec.default_experiment.items()})
+    return td
 
+
+def _model_structure(spec: FmuSpec, svs: list):
+    """The ModelStructure element: the outputs and the initial unknowns, each with the dependencies the spec
+    gives (indices into ModelVariables, 1-based)."""
+    names = [sv.get("name") for sv in svs]
+    causality = {v["name"]: v["causality"] for v in spec.variables}
+    index = {n: i + 1 for i, n in enumerate(names)}
     ms = ET.Element("ModelStructure")
 
     def unknown(parent, name, deps):
@@ -179,7 +206,7 @@ def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
                 attrs["dependenciesKind"] = " ".join("dependent" for _ in deps)
         ET.SubElement(parent, "Unknown", attrs)
 
-    outputs = [n for n in names if by_name[n]["causality"] == "output"]
+    outputs = [n for n in names if causality[n] == "output"]
     if outputs:
         oe = ET.SubElement(ms, "Outputs")
         for n in outputs:
@@ -191,9 +218,12 @@ def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
         ie = ET.SubElement(ms, "InitialUnknowns")
         for n in initial:
             unknown(ie, n, spec.initial_dependencies.get(n))
+    return ms
 
-    new = {"UnitDefinitions": ud, "TypeDefinitions": td if len(td) else None, "DefaultExperiment": de,
-           "ModelStructure": ms}
+
+def _put_in_order(root, new: dict, fmu: str) -> None:
+    """Put root's children in the schema's order (``_TOP_ORDER``), with the ``new`` elements (tag -> element, or
+    None to leave it out) in their places; RuntimeError for an element the order does not know."""
     children = list(root)
     for el in children:
         root.remove(el)
@@ -207,9 +237,7 @@ def complete_model_description(md: bytes, spec: FmuSpec, *, version: str,
         else:
             root.extend(by_tag.pop(tag, []))
     if by_tag:
-        raise RuntimeError(f"{spec.name}: unexpected modelDescription elements {sorted(by_tag)}")
-    ET.indent(root, space="  ")
-    return ET.tostring(root, encoding="UTF-8", xml_declaration=True) + b"\n"
+        raise RuntimeError(f"{fmu}: unexpected modelDescription elements {sorted(by_tag)}")
 
 
 _FIXED_DATE = (1980, 1, 1, 0, 0, 0)
