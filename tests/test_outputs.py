@@ -263,4 +263,5 @@ def test_concurrent_roa_maps_into_one_folder_leave_one_whole_map(tmp_path):
     assert np.all(table["error"] == 0) and np.all(np.isfinite(table["peak_tau"]))
     with Image.open(tmp_path / "roa.png") as png:
         png.verify()
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["roa.csv", "roa.png"]
+    assert json.loads((tmp_path / "roa.json").read_text())["options"]["theta_b_deg"] == f"0:0.2:{len(table)}"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["roa.csv", "roa.json", "roa.png"]

@@ -154,8 +154,15 @@ def test_direct_and_co_simulation_agree_to_1e_9(name, fmu_dir):
 @pytest.mark.parametrize("name", [n for n in scenario_names() if n.startswith("fig") and not n.endswith("_1khz")])
 def test_thesis_timing_is_converged_halving_the_period(name):
     """The thesis-timing period acts as continuous: at half of it the outcome is the same and every
-    number moves by less than its tolerance."""
+    number moves by less than its tolerance (from its value at the thesis timing, which its regression test
+    holds to the thesis's or the reference's)."""
+    from orchestrator.numbers import measure, outcome
+
     scenario = load_scenario(name)
-    rows = simulate(changed(scenario, period_factor=0.5), direct=True)
-    problems = outcome_problems(rows, scenario.regression)
-    assert not problems, f"{name} at half its period: " + "; ".join(problems)
+    rows = simulate(scenario, direct=True)
+    half = simulate(changed(scenario, period_factor=0.5), direct=True)
+    assert outcome(half) == outcome(rows), name
+    for number, spec in scenario.regression.get("numbers", {}).items():
+        at = measure(rows, number, spec.get("after"), spec.get("before"))
+        at_half = measure(half, number, spec.get("after"), spec.get("before"))
+        assert abs(at_half - at) <= spec["tolerance"], f"{name} {number}: {at_half} at half the period, {at}"
