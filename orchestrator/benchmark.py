@@ -93,9 +93,9 @@ def _model_points(scenario: Scenario, spread: float, rng: np.random.Generator) -
             for start, row in zip(_drawn_starts(rng), factors, strict=True)]
 
 
-def _motor_changes(to: str, base: str) -> tuple[str, ...]:
-    """``--set`` assignments that give scenario ``base``'s drive the parameters of ``to``'s."""
-    target, current = load_scenario(to).params["motor"], load_scenario(base).params["motor"]
+def _motor_changes(to: Scenario, base: Scenario) -> tuple[str, ...]:
+    """``--set`` assignments that give ``base``'s drive the parameters of ``to``'s."""
+    target, current = to.params["motor"], base.params["motor"]
     return tuple(f"motor.{name}={value!r}" for name, value in target.items() if current.get(name) != value)
 
 
@@ -116,6 +116,7 @@ def cases(base: str = BASE) -> list[Case]:
     motor = load_scenario("swingup_motor")
     motor.stop_time = STOP_TIME
     every = [_start(*s) for s in STARTS]
+    bicycle_drive = _motor_changes(load_scenario("default"), motor)   # Table 2.2's drive on swingup_motor
     fixed = scenario.with_controller_model("nominal")   # one controller, designed for Table 2.1's plant
     return [
         Case("nominal", scenario, every),
@@ -126,7 +127,7 @@ def cases(base: str = BASE) -> list[Case]:
         Case("delay", sensed, [(*start, f"sensors.delay={int(d)}")
                                for start, d in zip(_drawn_starts(rng), rng.integers(1, 21, DRAWS), strict=True)]),
         Case("pushes", scenario, pushes),
-        Case("bicycle drive", motor, [(*start, *_motor_changes("default", "swingup_motor")) for start in every]),
+        Case("bicycle drive", motor, [(*start, *bicycle_drive) for start in every]),
         Case("swingup_motor drive", motor, every),
     ]
 
@@ -156,10 +157,11 @@ def score(controller, client=None, scheduler: str | None = None, workers: int | 
         ``controller``, and per category its ``runs``, how many ended ``up`` and ``balanced``, ``errors``
         (runs the model or the controller stopped) and ``score`` (up / runs).
     """
+    from .external import is_fmu
     from .sweeps import Cluster
 
     built_in = BUILT_IN.get(controller) if isinstance(controller, str) else None
-    if isinstance(controller, str) and built_in is None and not controller.endswith(".fmu") and ":" not in controller:
+    if isinstance(controller, str) and built_in is None and not is_fmu(controller) and ":" not in controller:
         raise ValueError(f"unknown controller {controller!r}: a built-in strategy ({', '.join(BUILT_IN)}), "
                          "FILE.fmu or FILE.py:Class")
     result = {"controller": str(controller), "draws": DRAWS, "seed": SEED, "stop_time": STOP_TIME,

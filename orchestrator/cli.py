@@ -250,7 +250,9 @@ def _direct(args) -> bool:
     controller = getattr(args, "controller", None)
     if controller is None:
         return args.direct
-    if controller.endswith(".fmu"):
+    from .external import is_fmu
+
+    if is_fmu(controller):
         if args.direct:
             raise UsageError("a controller FMU runs through the master, with the other FMUs: leave out --direct")
         return False

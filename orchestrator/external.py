@@ -29,6 +29,8 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
+from controller.sampling import sample_range
+
 #: The controller's inputs the loop provides: name -> unit, in the order the FMU is connected.
 STATE_INPUTS = {"theta_b": "rad", "theta_p": "rad", "omega_b": "rad/s", "omega_p": "rad/s"}
 #: Inputs the loop provides when the system has the drive: name -> (unit, the drive's output).
@@ -38,6 +40,11 @@ TORQUE_OUTPUT, MODE_OUTPUT = "tau_ref", "mode"
 #: Spellings of the same unit (the FMI unit names are free text).
 UNIT_SPELLINGS = {"N.m": {"N.m", "N*m", "Nm", "N m", "N·m", "m.N"}, "rad/s": {"rad/s", "rad.s-1", "1/s"},
                   "rad": {"rad"}, "A": {"A"}}
+
+
+def is_fmu(controller) -> bool:
+    """Whether a user's controller is an FMU (a path ending in .fmu) rather than a Python controller."""
+    return isinstance(controller, (str, Path)) and str(controller).endswith(".fmu")
 
 
 class ControllerInterfaceError(ValueError):
@@ -196,8 +203,8 @@ def describe_controller(controller) -> dict:
     else:
         cls = controller if isinstance(controller, type) else type(controller)
         text = f"{cls.__module__}:{cls.__qualname__}"
-    where = text if text.endswith(".fmu") else text.rpartition(":")[0]
-    described = {"kind": "fmu" if text.endswith(".fmu") else "python", "controller": text}
+    where = text if is_fmu(text) else text.rpartition(":")[0]
+    described = {"kind": "fmu" if is_fmu(text) else "python", "controller": text}
     if where.endswith((".fmu", ".py")) and Path(where).is_file():
         described["path"] = str(Path(where).resolve())
         described["sha256"] = hashlib.sha256(Path(where).read_bytes()).hexdigest()
@@ -287,8 +294,6 @@ class PythonControllerBlock:
 
     def do_step(self, t: float, h: float, seen) -> float:
         """The torque over [t, t + h) [N m]; ValueError for a step that returns no finite number."""
-        from controller.sampling import sample_range
-
         n_first, n_end = sample_range(self.sample_period, t, h, self._n_next)
         for n in range(n_first, n_end):
             measurements = dict(zip(STATE_INPUTS, (float(v) for v in seen), strict=True))

@@ -56,9 +56,19 @@ def simulate(scenario: Scenario, direct: bool = False, fmu_dir: Path = DEFAULT_F
         return _simulate_with(scenario, controller, fmu_dir, progress, stop, ssp)
     if direct:
         return simulate_direct(scenario.to_setup(), progress, stop)
+    return _through_fmus(scenario, fmu_dir, progress, stop, ssp)
+
+
+def _through_fmus(scenario: Scenario, fmu_dir, progress, stop, ssp, controller=None) -> np.ndarray:
+    """The scenario's .ssp run by the master: in this process, or, with a user's controller FMU (its
+    ``ControllerFmu``), in a watched child process (``isolated.co_simulate_isolated``); the .ssp kept at ``ssp``
+    when the run went to its end."""
+    from .isolated import co_simulate_isolated
+
+    run = co_simulate if controller is None else co_simulate_isolated
     with tempfile.TemporaryDirectory(prefix="acrobike-") as tmp:
-        system = make_ssp(scenario, fmu_dir, Path(tmp) / f"{scenario.name}.ssp")
-        rows = co_simulate(system, scenario.stop_time, scenario.rates.output, progress, stop)
+        system = make_ssp(scenario, fmu_dir, Path(tmp) / f"{scenario.name}.ssp", controller=controller)
+        rows = run(system, scenario.stop_time, scenario.rates.output, progress, stop)
         if ssp is not None:   # kept only when the run went to its end
             Path(ssp).parent.mkdir(parents=True, exist_ok=True)
             shutil.move(system, ssp)
@@ -74,20 +84,12 @@ def controller_scenario(scenario: Scenario, fmu) -> Scenario:
 
 
 def _simulate_with(scenario: Scenario, controller, fmu_dir, progress, stop, ssp) -> np.ndarray:
-    from .external import PythonControllerBlock, check_controller_fmu, controller_parameters, python_controller
-    from .isolated import co_simulate_isolated
+    from .external import PythonControllerBlock, check_controller_fmu, controller_parameters, is_fmu, python_controller
 
     with_drive = "motor" in scenario.instances
-    if isinstance(controller, (str, Path)) and str(controller).endswith(".fmu"):
+    if is_fmu(controller):
         fmu = check_controller_fmu(controller, with_drive)
-        scenario = controller_scenario(scenario, fmu)
-        with tempfile.TemporaryDirectory(prefix="acrobike-") as tmp:
-            system = make_ssp(scenario, fmu_dir, Path(tmp) / f"{scenario.name}.ssp", controller=fmu)
-            rows = co_simulate_isolated(system, scenario.stop_time, scenario.rates.output, progress, stop)
-            if ssp is not None:
-                Path(ssp).parent.mkdir(parents=True, exist_ok=True)
-                shutil.move(system, ssp)
-            return rows
+        return _through_fmus(controller_scenario(scenario, fmu), fmu_dir, progress, stop, ssp, controller=fmu)
     from .direct import build, run_blocks
 
     setup = scenario.to_setup()

@@ -23,7 +23,6 @@ import contextlib
 import math
 import sys
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Callable, Sequence
 
 import numpy as np
@@ -222,9 +221,9 @@ def _run_chunk(scenario: Scenario, chunk: list[tuple[str, ...]], engine: str,
 def check_controller(scenario: Scenario, controller) -> None:
     """ControllerInterfaceError (a ValueError) unless the user's controller fits the scenario's loop: an FMU's
     interface, or a Python controller's class."""
-    from .external import check_controller_fmu, python_controller
+    from .external import check_controller_fmu, is_fmu, python_controller
 
-    if isinstance(controller, (str, Path)) and str(controller).endswith(".fmu"):
+    if is_fmu(controller):
         check_controller_fmu(controller, "motor" in scenario.instances)
     else:
         python_controller(controller)
