@@ -31,10 +31,10 @@ fmus: $(FMU_STAMP)
 
 # the batch engine, compiled by numba into its cache (recompiled when a module compiled into it changes)
 BATCH_STAMP := build/.batch-compiled
-BATCH_SOURCES := $(wildcard plant/*.py controller/*.py motor/*.py) orchestrator/batch.py orchestrator/engine.py orchestrator/criterion.py
+BATCH_SOURCES := $(wildcard plant/*.py controller/*.py motor/*.py) orchestrator/engines/batch.py orchestrator/engines/jit.py orchestrator/evaluation/criterion.py
 $(BATCH_STAMP): $(STAMP) $(BATCH_SOURCES)
 	mkdir -p build
-	$(PY) -m orchestrator.batch
+	$(PY) -m orchestrator.engines.batch
 	touch $@
 
 run: $(STAMP) $(FMU_STAMP)
@@ -81,7 +81,7 @@ clean:
 
 .PHONY: references
 references: $(STAMP)
-	$(PY) -m orchestrator.references
+	$(PY) -m orchestrator.studies.references
 
 .PHONY: report
 report: $(STAMP)
@@ -89,15 +89,15 @@ report: $(STAMP)
 
 .PHONY: bench bench-sweep bench-optimize
 bench: $(TEST_STAMP) $(FMU_STAMP)
-	$(PY) -m orchestrator.bench
+	$(PY) -m orchestrator.studies.bench
 
 bench-sweep: $(STAMP) $(FMU_STAMP) $(BATCH_STAMP)
-	$(PY) -m orchestrator.bench_sweep
+	$(PY) -m orchestrator.studies.bench_sweep
 
 bench-optimize: $(STAMP)
-	$(PY) -m orchestrator.bench_optimize
+	$(PY) -m orchestrator.studies.bench_optimize
 
 # the robustness benchmark's leaderboard of the built-in strategies: docs/benchmark.md from docs/benchmark.in.md
 .PHONY: benchmark
 benchmark: $(STAMP) $(BATCH_STAMP)
-	$(PY) -m orchestrator.benchmark
+	$(PY) -m orchestrator.studies.benchmark

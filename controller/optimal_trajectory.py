@@ -1,6 +1,6 @@
 """The swing-up that strategy optimal_tracking flies (controller.tracking): generated, do not edit.
 
-Written by ``python -m orchestrator.optimal_study --ship 24 40 33 0.9``: the
+Written by ``python -m orchestrator.studies.optimal_study --ship 24 40 33 0.9``: the
 minimum-time single throw of controller.optimal from (30°, 110°) at rest to upright at rest for
 Table 2.1's plant with Table 2.2's rotor reflected at 24:1, contact limits, planned at 0.9 of
 the drive's V_batt = 40 V and I_max = 33 A. Each row is one interval of the plan:

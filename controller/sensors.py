@@ -111,7 +111,7 @@ class SensorConstants(NamedTuple):
 @kernel
 def splitmix64(z):
     """The splitmix64 mix of a 64-bit unsigned integer (Python ints, wrapped by the masks; the batch engine
-    compiles its unsigned 64-bit form, orchestrator.engine)."""
+    compiles its unsigned 64-bit form, orchestrator.engines.jit)."""
     z = (z + 0x9E3779B97F4A7C15) & _MASK
     z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK
     z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK

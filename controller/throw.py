@@ -173,7 +173,7 @@ def reset(C, T):
 def identify(pi0, id_prior, q, r, period, T):
     """(1, π, K): the least-squares estimate with a Gaussian prior (π0, relative deviation ``id_prior``) from
     the rows in T, and its sampled-loop LQR gain (``redesign``); (0, …) if the estimate is not physical or
-    the design fails. The batch engine calls it through numba.objmode (orchestrator.engine)."""
+    the design fails. The batch engine calls it through numba.objmode (orchestrator.engines.jit)."""
     n = N_CONSTANTS
     p = np.array(pi0)
     weight = 1.0 / (id_prior * p) ** 2

@@ -102,7 +102,7 @@ class Fmu:
     ``Fmu(path, "plant", logging_on=True).init(params)``, ``set(tau=1.0)``, ``step(t, h)``
     (returns the fmi2Status, 0 OK, 2 Discard), ``get("theta_b")``, ``close()``: fmpy's calls, whose
     errors raise fmpy's ``FMICallException``. For a host loop that makes millions of calls
-    (``orchestrator.master``): ``reader``, ``real_setter`` and ``stepper`` call the FMI functions of
+    (``orchestrator.engines.master``): ``reader``, ``real_setter`` and ``stepper`` call the FMI functions of
     the loaded library (``FMU2Slave.dll``, hence ``fmpy<0.4`` in pyproject.toml) through their own
     ctypes prototypes with preallocated arguments, and ``call`` any FMI function; these raise
     ``FmuError`` with the FMU's logged reason when the status is worse than warning.

@@ -262,6 +262,25 @@ def supervisor_spec() -> FmuSpec:
           f"{MODE_SWING_UP_2} Lai's law 2, {MODE_BALANCE} LQR balance", (0, MODE_BALANCE))
     s.add("strategy", "Integer", "parameter", "fixed", STRATEGIES[defaults.strategy], None,
           f"control strategy: {_options(STRATEGIES)} (ch. 4)", (min(STRATEGIES.values()), max(STRATEGIES.values())))
+    _add_gains(s, nominal)
+    _add_controller_fields(s)
+    for name, default, unit, description, source, lo, hi in PlantParams.field_info():
+        if name in PLANT_MODEL_FIELDS:
+            s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit),
+                  f"controller's plant model: {_param_text(description, source)}", (lo, hi))
+    s.output_dependencies = {n: [] for n in s.names("output")}
+    s.initial_dependencies = {n: [] for n in s.names("output")}
+    model_and_weights = [n for n in s.names("parameter") if n in PLANT_MODEL_FIELDS]
+    for prefix, q, r in (("K", "lqr_q", "lqr_r"), ("K_pfl", "pfl_lqr_q", "pfl_lqr_r")):
+        deps = [f"design_{prefix}", *(f"{prefix}_{i}" for i in range(1, 5)), q, r, "lqr_discrete", "sample_period",
+                *model_and_weights]
+        s.initial_dependencies.update({f"{prefix}_active_{i}": deps for i in range(1, 5)})
+    return s
+
+
+def _add_gains(s: FmuSpec, nominal: Supervisor) -> None:
+    """The LQR and PFL-LQR gains: whether each is designed in the FMU, the given values (start: ``nominal``'s
+    design) and those in use."""
     states = ("theta_b", "theta_p", "omega_b", "omega_p")
     for prefix, field_name, units, law, weights in (
             ("K", "K", ("N.m/rad", "N.m/rad", "N.m.s/rad", "N.m.s/rad"), "LQR gain (tau = -K x, Eq. 4.12/4.16)",
@@ -280,6 +299,10 @@ def supervisor_spec() -> FmuSpec:
         for i, (unit, x) in enumerate(zip(units, states, strict=True), 1):
             s.add(f"{prefix}_active_{i}", "Real", "calculatedParameter", "fixed", None, unit,
                   f"{law} on {x} in use: designed or given (design_{prefix})")
+
+
+def _add_controller_fields(s: FmuSpec) -> None:
+    """ControllerParams' fields but the strategy and the gains, options as their Integer codes."""
     for name, default, unit, description, source, lo, hi in ControllerParams.field_info():
         if name == "strategy" or name in GAINS:  # strategy above, the gains as design_<gain> and <gain>_i
             continue
@@ -297,18 +320,6 @@ def supervisor_spec() -> FmuSpec:
         else:
             s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit), _param_text(description, source),
                   (lo, hi))
-    for name, default, unit, description, source, lo, hi in PlantParams.field_info():
-        if name in PLANT_MODEL_FIELDS:
-            s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit),
-                  f"controller's plant model: {_param_text(description, source)}", (lo, hi))
-    s.output_dependencies = {n: [] for n in s.names("output")}
-    s.initial_dependencies = {n: [] for n in s.names("output")}
-    model_and_weights = [n for n in s.names("parameter") if n in PLANT_MODEL_FIELDS]
-    for prefix, q, r in (("K", "lqr_q", "lqr_r"), ("K_pfl", "pfl_lqr_q", "pfl_lqr_r")):
-        deps = [f"design_{prefix}", *(f"{prefix}_{i}" for i in range(1, 5)), q, r, "lqr_discrete", "sample_period",
-                *model_and_weights]
-        s.initial_dependencies.update({f"{prefix}_active_{i}": deps for i in range(1, 5)})
-    return s
 
 
 def sensors_spec() -> FmuSpec:

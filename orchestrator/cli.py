@@ -9,6 +9,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from .paths import SCENARIO_DIR
+
 
 class UsageError(Exception):
     """A user's mistake: reported in one line with exit code 2."""
@@ -52,8 +54,9 @@ def _progress_bar(show: bool):
     return update, bar.close
 
 
-#: the shipped scenarios' folder (orchestrator.scenario.SCENARIO_DIR, which `list` does not import: it designs gains)
-SCENARIOS = Path(__file__).parent / "scenarios"
+#: the shipped scenarios' folder (`list` reads their headers; it does not import orchestrator.config.scenario,
+#: which designs gains)
+SCENARIOS = SCENARIO_DIR
 #: the scenario families in the order `acrobike list` shows them: (heading, does a name belong to it)
 FAMILIES = (
     ("thesis figures, the thesis's timing (fig4_*: the controller at 1.25-100 µs, as continuous)",
@@ -145,9 +148,9 @@ def _cmd_list(args) -> int:
 
 
 def _cmd_run(args) -> int:
+    from .config.scenario import load_scenario
+    from .output.summary import summarize
     from .run import simulate
-    from .scenario import load_scenario
-    from .summary import summarize
 
     scenario = load_scenario(args.scenario).with_controller_model(args.controller_model or "exact")
     if args.set:
@@ -157,7 +160,7 @@ def _cmd_run(args) -> int:
         scenario.check()
     stem = _stem(scenario.name, args.tag)
     from .interrupt import StopOnSigint
-    from .provenance import describe
+    from .output.provenance import describe
 
     direct = _direct(args)
     if not direct:
@@ -211,8 +214,8 @@ def _write_run(out: Path, stem: str, scenario, rows, info: dict, ssp: Path | Non
     -------
     list of str
     """
-    from .provenance import write_sidecar
-    from .recording import Outputs, write_csv
+    from .output.provenance import write_sidecar
+    from .output.recording import Outputs, write_csv
 
     with Outputs(out) as outputs:
         csv = outputs.add(f"{stem}.csv", lambda tmp: write_csv(tmp, rows, with_motor="motor" in scenario.instances,
@@ -222,7 +225,7 @@ def _write_run(out: Path, stem: str, scenario, rows, info: dict, ssp: Path | Non
         if ssp is not None:
             import shutil
 
-            from .ssp import omsimulator_script, omsimulator_script_path
+            from .config.ssp import omsimulator_script, omsimulator_script_path
 
             outputs.add(ssp.name, lambda tmp: shutil.copyfile(ssp, tmp))
             script = outputs.add(omsimulator_script_path(ssp).name,
@@ -230,13 +233,13 @@ def _write_run(out: Path, stem: str, scenario, rows, info: dict, ssp: Path | Non
             system = f", system: {ssp.name} (OMSimulator: {script.name})"
         lines = [f"trace: {csv}, {sidecar.name}{system}"]
         if args.plot:
-            from .plotting import plot_trace, run_title
+            from .output.plotting import plot_trace, run_title
 
             title = run_title(scenario.name, scenario.title, args.set or [], args.tag)
             png = outputs.add(f"{stem}.png", lambda tmp: plot_trace(rows, tmp, title, scenario.to_setup().plant))
             lines.append(f"plot: {png}")
         if args.animate:
-            from .animation import animate, default_suffix
+            from .output.animation import animate, default_suffix
 
             movie = outputs.add(f"{stem}{default_suffix()}",
                                 lambda tmp: animate(rows, tmp, scenario.to_setup().plant, scenario.name))
@@ -260,7 +263,7 @@ def _direct(args) -> bool:
 
 
 def expected_line(scenario, rows) -> str | None:
-    """Whether a run ends as its scenario's ``[regression]`` says (orchestrator.compare.outcome_problems).
+    """Whether a run ends as its scenario's ``[regression]`` says (orchestrator.evaluation.compare.outcome_problems).
 
     Parameters
     ----------
@@ -275,7 +278,7 @@ def expected_line(scenario, rows) -> str | None:
         ``expected (thesis Fig. 4.24): at −30° — matches``, or ``— differs (…)`` with each failed check;
         the thesis's own outcome added where it is another; None without a ``regression.outcome``.
     """
-    from .compare import outcome_problems
+    from .evaluation.compare import outcome_problems
 
     regression = scenario.regression
     if "outcome" not in regression:
@@ -297,9 +300,9 @@ def expected_line(scenario, rows) -> str | None:
 
 
 def _cmd_animate(args) -> int:
-    from .animation import animate, default_suffix
-    from .provenance import sidecar_scenario
-    from .recording import read_result
+    from .output.animation import animate, default_suffix
+    from .output.provenance import sidecar_scenario
+    from .output.recording import read_result
 
     csv = Path(args.csv)
     rows = read_result(csv)
@@ -314,7 +317,7 @@ def _cmd_animate(args) -> int:
 
 
 def _cmd_plot(args) -> int:
-    from .plotting import plot_csvs
+    from .output.plotting import plot_csvs
 
     png = plot_csvs([Path(c) for c in args.csv], Path(args.out) if args.out else None)
     print(f"plot: {png}")
@@ -352,7 +355,7 @@ def _cmd_host_env(args) -> int:
 
 
 def _sweep_scenario(args):
-    from .scenario import load_scenario
+    from .config.scenario import load_scenario
 
     model = args.controller_model or ("nominal" if getattr(args, "spread", None) else "exact")
     scenario = load_scenario(args.scenario).with_controller_model(model).with_set(args.set or [])
@@ -384,8 +387,8 @@ def _sweep_interrupted(exc, out: Path, stem: str, drop) -> int:
     int
         130.
     """
-    from .recording import write_atomically
-    from .sweeps import write_table
+    from .output.recording import write_atomically
+    from .studies.sweeps import write_table
 
     csv = write_atomically(out / f"{stem}.csv", lambda tmp: write_table(tmp, exc.table, drop=drop))
     rest = ", the rest with error 2 (not run)" if exc.done < len(exc.table) else ""
@@ -395,8 +398,8 @@ def _sweep_interrupted(exc, out: Path, stem: str, drop) -> int:
 
 
 def _cmd_roa(args) -> int:
-    from . import sweeps
-    from .recording import Outputs
+    from .output.recording import Outputs
+    from .studies import sweeps
 
     scenario = _sweep_scenario(args)
     axes = [sweeps.parse_range(text, option) for text, option in (
@@ -423,8 +426,8 @@ def _cmd_roa(args) -> int:
 
 
 def _cmd_sweep(args) -> int:
-    from . import sweeps
-    from .recording import Outputs
+    from .output.recording import Outputs
+    from .studies import sweeps
 
     scenario = _sweep_scenario(args)
     vary = dict(sweeps.parse_assignment_range(text) for text in args.vary or [])
@@ -454,7 +457,7 @@ def _cmd_sweep(args) -> int:
 
 
 def _cmd_benchmark(args) -> int:
-    from . import benchmark
+    from .studies import benchmark
 
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be at least 1, got {args.workers}")
@@ -468,9 +471,9 @@ def _cmd_benchmark(args) -> int:
 
 
 def _cmd_export_controller(args) -> int:
-    from .direct import Setup
+    from .config.scenario import load_scenario
     from .external import controller_parameters, export_controller
-    from .scenario import load_scenario
+    from .runtypes import Setup
 
     setup = load_scenario(args.scenario).to_setup() if args.scenario else Setup()
     fmu = export_controller(args.controller, Path(args.out), args.step, controller_parameters(setup))
@@ -483,8 +486,8 @@ CONTROLLER_MODEL_TEXT = {"nominal": "nominal: one controller, designed for the s
 def _write_sweep_json(path: Path, scenario, args) -> Path:
     """``sweep.json`` / ``roa.json`` beside the table: the scenario and its files, the options and the
     controller's model; the latter also printed."""
-    from .provenance import write_sidecar
-    from .scenario import file_hashes
+    from .config.scenario import file_hashes
+    from .output.provenance import write_sidecar
 
     print(f"controller's model: {CONTROLLER_MODEL_TEXT[scenario.controller_model]}")
     options = {k: v for k, v in vars(args).items() if k not in ("func", "command") and not k.startswith("_")}
@@ -493,7 +496,7 @@ def _write_sweep_json(path: Path, scenario, args) -> Path:
 
 
 def _cmd_show(args) -> int:
-    from .show import show_lines
+    from .config.show import show_lines
 
     scenario = load_scenario_with(args)
     print("\n".join(show_lines(scenario)))
@@ -502,7 +505,7 @@ def _cmd_show(args) -> int:
 
 def load_scenario_with(args):
     """The scenario of ``args`` with its controller's model and ``--set`` applied."""
-    from .scenario import load_scenario
+    from .config.scenario import load_scenario
 
     scenario = load_scenario(args.scenario).with_controller_model(args.controller_model or "exact")
     return scenario.with_set(args.set or [])
@@ -511,8 +514,8 @@ def load_scenario_with(args):
 def _cmd_optimize(args) -> int:
     from controller.optimal import rocking_phases
 
-    from .optimize import optimize, write
-    from .scenario import load_scenario
+    from .config.scenario import load_scenario
+    from .studies.optimize import optimize, write
 
     scenario = load_scenario(args.scenario)
     if args.set:
@@ -548,7 +551,7 @@ def _cmd_optimize(args) -> int:
 
 
 def _cmd_report(args) -> int:
-    from .report import REPORT, write
+    from .studies.report import REPORT, write
 
     workers = args.workers
     if workers is not None and workers < 1:
@@ -558,7 +561,8 @@ def _cmd_report(args) -> int:
     return 0
 
 
-#: The balance criterion (orchestrator.criterion's numbers, which a test holds it to: the parser imports no numpy).
+#: The balance criterion (orchestrator.evaluation.criterion's numbers, which a test holds it to: the parser imports
+#: no numpy).
 BALANCE_HELP = ("balanced: both angles within 0.05 deg of upright and both rates within 0.01 rad/s over the last 0.5 s "
                 "of the run")
 CONTROLLER_HELP = ("a controller of your own in place of the Supervisor: FILE.fmu (FMI 2.0 co-simulation; inputs "
@@ -763,7 +767,7 @@ def _stopped_errors() -> tuple[type[Exception], ...]:
     (an ``except`` clause is evaluated then), so that `acrobike list` loads neither fmpy nor the master."""
     from fmpy.fmi1 import FMICallException
 
-    from .master import CoSimulationError
+    from .engines.master import CoSimulationError
 
     return CoSimulationError, FMICallException
 

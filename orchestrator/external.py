@@ -31,6 +31,8 @@ from pathlib import Path
 
 from controller.sampling import sample_range
 
+from .paths import TEMPLATE_DIR
+
 #: The controller's inputs the loop provides: name -> unit, in the order the FMU is connected.
 STATE_INPUTS = {"theta_b": "rad", "theta_p": "rad", "omega_b": "rad/s", "omega_p": "rad/s"}
 #: Inputs the loop provides when the system has the drive: name -> (unit, the drive's output).
@@ -92,7 +94,7 @@ def controller_parameters(setup) -> dict[str, float]:
 
     Parameters
     ----------
-    setup : orchestrator.direct.Setup
+    setup : orchestrator.runtypes.Setup
 
     Returns
     -------
@@ -135,15 +137,38 @@ def check_controller_fmu(path, with_drive: bool) -> ControllerFmu:
         Every mismatch, one line each: a missing file or model description, not FMI 2.0 co-simulation, a
         missing input or output, the wrong causality, type or unit, an input the loop cannot connect.
     """
+    path = Path(path)
+    md = _model_description(path)
+    problems, inputs = _interface_problems(md, with_drive)
+    mode = next((v for v in md.modelVariables if v.name == MODE_OUTPUT), None)
+    has_mode = mode is not None and mode.causality == "output" and mode.type == "Integer"
+    known = set(controller_parameter_names())
+    parameters = tuple(v.name for v in md.modelVariables
+                       if v.causality == "parameter" and v.name in known and v.type == "Real")
+    if problems:
+        raise ControllerInterfaceError("\n".join(f"controller FMU {path.name}: {p}" for p in problems))
+    step = md.defaultExperiment.stepSize if md.defaultExperiment is not None else None
+    step = float(step) if step not in (None, "") else None
+    if step is not None and not (math.isfinite(step) and step > 0.0):
+        raise ControllerInterfaceError(f"controller FMU {path.name}: DefaultExperiment stepSize {step!r} is not a "
+                                       "positive number")
+    return ControllerFmu(path, md.modelName, tuple(inputs), has_mode, parameters, step)
+
+
+def _model_description(path: Path):
+    """fmpy's reading of the FMU's modelDescription.xml; ControllerInterfaceError without the file or one."""
     import fmpy
 
-    path = Path(path)
     if not path.is_file():
         raise ControllerInterfaceError(f"controller FMU {path}: no such file")
     try:
-        md = fmpy.read_model_description(str(path), validate=False)
+        return fmpy.read_model_description(str(path), validate=False)
     except Exception as exc:  # noqa: BLE001 - fmpy raises anything from zip, XML and schema errors
         raise ControllerInterfaceError(f"controller FMU {path}: cannot read its modelDescription.xml: {exc}") from None
+
+
+def _interface_problems(md, with_drive: bool) -> tuple[list[str], list[str]]:
+    """Where the model description does not fit the loop, one line each, and the inputs the loop connects."""
     problems = []
     if md.fmiVersion != "2.0":
         problems.append(f"FMI version {md.fmiVersion}, the loop takes FMI 2.0")
@@ -178,19 +203,7 @@ def check_controller_fmu(path, with_drive: bool) -> ControllerFmu:
         else:
             provided = ", ".join([*STATE_INPUTS, *DRIVE_INPUTS])
             problems.append(f"input {v.name!r} is not one the loop provides ({provided})")
-    mode = variables.get(MODE_OUTPUT)
-    has_mode = mode is not None and mode.causality == "output" and mode.type == "Integer"
-    known = set(controller_parameter_names())
-    parameters = tuple(v.name for v in md.modelVariables
-                       if v.causality == "parameter" and v.name in known and v.type == "Real")
-    if problems:
-        raise ControllerInterfaceError("\n".join(f"controller FMU {path.name}: {p}" for p in problems))
-    step = md.defaultExperiment.stepSize if md.defaultExperiment is not None else None
-    step = float(step) if step not in (None, "") else None
-    if step is not None and not (math.isfinite(step) and step > 0.0):
-        raise ControllerInterfaceError(f"controller FMU {path.name}: DefaultExperiment stepSize {step!r} is not a "
-                                       "positive number")
-    return ControllerFmu(path, md.modelName, tuple(inputs), has_mode, parameters, step)
+    return problems, inputs
 
 
 def describe_controller(controller) -> dict:
@@ -314,7 +327,7 @@ class PythonControllerBlock:
 
 
 # ----- a Python controller as an FMU ----------------------------------------------------------------------------
-TEMPLATE = Path(__file__).parent / "templates" / "controller_slave.py.txt"
+TEMPLATE = TEMPLATE_DIR / "controller_slave.py.txt"
 
 
 def export_controller(spec: str, out_dir, step: float, params: dict[str, float]) -> Path:

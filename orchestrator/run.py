@@ -11,10 +11,10 @@ import numpy as np
 
 from fmus.build import DEFAULT_OUT as DEFAULT_FMU_DIR
 
-from .direct import simulate_direct
-from .master import co_simulate
-from .scenario import Scenario
-from .ssp import make_ssp
+from .config.scenario import Scenario
+from .config.ssp import make_ssp
+from .engines.direct import simulate_direct
+from .engines.master import co_simulate
 
 
 def simulate(scenario: Scenario, direct: bool = False, fmu_dir: Path = DEFAULT_FMU_DIR, progress=None,
@@ -48,7 +48,7 @@ def simulate(scenario: Scenario, direct: bool = False, fmu_dir: Path = DEFAULT_F
     Returns
     -------
     numpy.ndarray
-        One row per output instant, fields of ``direct.RECORD_DTYPE``: time [s], theta_b_deg,
+        One row per output instant, fields of ``runtypes.RECORD_DTYPE``: time [s], theta_b_deg,
         theta_p_deg [deg], omega_b, omega_p [rad/s], tau, tau_ref, tau_d [N m], mode, the limit flags,
         i_a [A] and v_a [V].
     """
@@ -63,7 +63,7 @@ def _through_fmus(scenario: Scenario, fmu_dir, progress, stop, ssp, controller=N
     """The scenario's .ssp run by the master: in this process, or, with a user's controller FMU (its
     ``ControllerFmu``), in a watched child process (``isolated.co_simulate_isolated``); the .ssp kept at ``ssp``
     when the run went to its end."""
-    from .isolated import co_simulate_isolated
+    from .engines.isolated import co_simulate_isolated
 
     run = co_simulate if controller is None else co_simulate_isolated
     with tempfile.TemporaryDirectory(prefix="acrobike-") as tmp:
@@ -90,7 +90,8 @@ def _simulate_with(scenario: Scenario, controller, fmu_dir, progress, stop, ssp)
     if is_fmu(controller):
         fmu = check_controller_fmu(controller, with_drive)
         return _through_fmus(controller_scenario(scenario, fmu), fmu_dir, progress, stop, ssp, controller=fmu)
-    from .direct import build, run_blocks
+    from .engines.blocks import build
+    from .engines.direct import run_blocks
 
     setup = scenario.to_setup()
     blocks = build(setup)

@@ -2,7 +2,7 @@
 
 A kernel uses only what numba compiles (floats, ints, tuples, named tuples, math, loops) and calls
 only kernels. The scalar classes, the FMUs and the uncompiled engine call kernels as Python
-functions; ``orchestrator.engine`` registers every one of ``KERNELS`` with numba, so that the
+functions; ``orchestrator.engines.jit`` registers every one of ``KERNELS`` with numba, so that the
 compiled engine runs the same source. Nothing here imports numba.
 """
 

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from orchestrator.animation import animate
 from orchestrator.cli import main
-from orchestrator.provenance import sidecar_scenario
+from orchestrator.output.animation import animate
+from orchestrator.output.provenance import sidecar_scenario
 from plant import PlantParams
 
 DTYPE = [("time", "f8"), ("theta_b_deg", "f8"), ("theta_p_deg", "f8"), ("tau", "f8"), ("mode", "i4")]
@@ -84,7 +84,7 @@ def test_every_text_reads_at_the_written_resolution(tmp_path):
     """fontsize × dpi / 72 ≥ 10 px for every text of the frame, at the size the file is written."""
     from matplotlib.text import Text
 
-    from orchestrator.animation import DPI, FIGSIZE, scene, text_px
+    from orchestrator.output.animation import DPI, FIGSIZE, scene, text_px
 
     fig, draw, _ = scene(_trace(10.0, 5.0), title="fig4_04_1khz")
     draw(0, 4.0)
@@ -100,7 +100,7 @@ def test_every_text_reads_at_the_written_resolution(tmp_path):
 def test_a_legend_names_the_stops_of_the_run_plant():
     import math
 
-    from orchestrator.animation import scene
+    from orchestrator.output.animation import scene
 
     fig, _, _ = scene(_trace(0.0, 0.0), PlantParams(theta_b_lim=math.radians(25.0)))
     texts = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
@@ -117,7 +117,7 @@ def _settling(duration=5.0, moving=1.0):
 
 
 def test_a_quiet_stretch_plays_four_times_faster_and_says_so(tmp_path):
-    from orchestrator.animation import QUIET_SPEED, is_quiet, scene, schedule
+    from orchestrator.output.animation import QUIET_SPEED, is_quiet, scene, schedule
 
     rows = _settling()
     assert is_quiet(rows, 1.0) and not is_quiet(rows, 0.5) and not is_quiet(rows, 4.5), "4.5 s: the trace ends"

@@ -12,10 +12,12 @@ import math
 import numpy as np
 import pytest
 
-from orchestrator import sweeps
-from orchestrator.batch import simulate_batch
-from orchestrator.direct import RECORD_DTYPE, build, run_blocks, simulate_direct
-from orchestrator.scenario import load_scenario
+from orchestrator.config.scenario import load_scenario
+from orchestrator.engines.batch import simulate_batch
+from orchestrator.engines.blocks import build
+from orchestrator.engines.direct import run_blocks, simulate_direct
+from orchestrator.runtypes import RECORD_DTYPE
+from orchestrator.studies import sweeps
 
 STOP_TIME = 0.4  # s
 LIMIT_MODELS = (0, 1, 2)
@@ -179,15 +181,15 @@ def test_compiled_and_uncompiled_engines_agree_bit_for_bit():
 
 
 def test_the_build_is_keyed_by_the_kernels_code_not_their_docstrings():
-    from orchestrator import engine
+    from orchestrator.engines import jit
 
     source = 'def f(x):\n    """Doc."""\n    # a comment\n    return x + 1\n'
-    assert engine.code_digest([source]) == engine.code_digest([source.replace("Doc.", "Other doc.")
+    assert jit.code_digest([source]) == jit.code_digest([source.replace("Doc.", "Other doc.")
                                                                .replace("# a comment", "# another")])
-    assert engine.code_digest([source]) != engine.code_digest([source.replace("x + 1", "x + 2")])
-    names = {path.name for path in engine.build_sources()}
-    assert {"kernels.py", "laws.py", "throw.py", "batch.py", "criterion.py", "engine.py"} <= names, \
+    assert jit.code_digest([source]) != jit.code_digest([source.replace("x + 1", "x + 2")])
+    names = {path.name for path in jit.build_sources()}
+    assert {"kernels.py", "laws.py", "throw.py", "batch.py", "criterion.py", "jit.py"} <= names, \
         "every module that defines a kernel keys the build"
-    build = engine.compiled(__import__("orchestrator.batch", fromlist=["run_all"]).run_all)
+    build = jit.compiled(__import__("orchestrator.engines.batch", fromlist=["run_all"]).run_all)
     simulate_batch([load_scenario("fig4_04_1khz").to_setup()])
-    assert engine.cached(build), "the engine's build is in numba's cache, under the kernels' code"
+    assert jit.cached(build), "the engine's build is in numba's cache, under the kernels' code"

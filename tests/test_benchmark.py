@@ -1,4 +1,4 @@
-"""The robustness benchmark (orchestrator.benchmark): its fixed, seeded cases, and a quick score."""
+"""The robustness benchmark (orchestrator.studies.benchmark): its fixed, seeded cases, and a quick score."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from orchestrator import benchmark
+from orchestrator.studies import benchmark
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +60,7 @@ def test_up_is_near_upright_off_the_stops_and_not_an_error():
 def test_a_quick_look_at_the_learned_throw():
     """Two runs of each category: the throw swings up from the first two rest starts and not through the
     bicycle's own drive (the momentum bound of docs/optimal_swingup.md)."""
-    from orchestrator.sweeps import Cluster
+    from orchestrator.studies.sweeps import Cluster
 
     with Cluster(workers=1) as client:
         result = benchmark.score("learned_throw", client=client, progress=False, limit=2)

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator.recording import read_result
-from orchestrator.scenario import scenario_names
+from orchestrator.config.scenario import scenario_names
+from orchestrator.output.recording import read_result
 
 from conftest import cli as acrobike
 from conftest import cli_process
@@ -133,7 +133,7 @@ def test_set_addresses_exactly_the_fmu_parameters(instance, fmu, fmu_dir):
     """--set and scenario files accept the FMU's parameter names, no more, no fewer."""
     from fmpy import read_model_description
 
-    from orchestrator.parameters import parameter_table
+    from orchestrator.config.parameters import parameter_table
 
     md = read_model_description(str(fmu_dir / f"{fmu}.fmu"))
     fmu_names = {v.name for v in md.modelVariables if v.causality == "parameter"}
@@ -146,8 +146,8 @@ def test_a_long_plot_title_fits_the_figure():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from orchestrator.plotting import fit_title
-    from orchestrator.scenario import load_scenario
+    from orchestrator.config.scenario import load_scenario
+    from orchestrator.output.plotting import fit_title
 
     scenario = load_scenario("default")
     fig = plt.figure(figsize=(8, 8.8))

@@ -5,8 +5,8 @@ import re
 import pytest
 
 from orchestrator.cli import expected_line
+from orchestrator.config.scenario import load_scenario
 from orchestrator.run import simulate
-from orchestrator.scenario import load_scenario
 
 from conftest import cli as acrobike
 

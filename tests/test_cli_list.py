@@ -3,7 +3,7 @@
 import re
 
 from orchestrator.cli import FAMILIES, list_lines, scenario_family, scenario_header
-from orchestrator.scenario import load_scenario, scenario_names
+from orchestrator.config.scenario import load_scenario, scenario_names
 
 from conftest import cli as acrobike
 
@@ -79,7 +79,7 @@ def test_list_imports_nothing_heavy():
 
     code = ("import io, sys, contextlib\nfrom orchestrator.cli import main\n"
             "with contextlib.redirect_stdout(io.StringIO()):\n    assert main(['list']) == 0\n"
-            "print(sorted(m for m in ('numpy', 'fmpy', 'orchestrator.scenario', 'orchestrator.master') "
+            "print(sorted(m for m in ('numpy', 'fmpy', 'orchestrator.config.scenario', 'orchestrator.engines.master') "
             "if m in sys.modules))")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False)
     assert done.returncode == 0, done.stderr
@@ -88,9 +88,9 @@ def test_list_imports_nothing_heavy():
 
 def test_the_parsers_balance_text_states_the_criterion_s_numbers():
     """The CLI's help says the balance criterion in words of its own (the parser imports no numpy): the same
-    numbers as orchestrator.criterion's."""
+    numbers as orchestrator.evaluation.criterion's."""
     from orchestrator.cli import BALANCE_HELP
-    from orchestrator.criterion import BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW
+    from orchestrator.evaluation.criterion import BALANCE_ANGLE_DEG, BALANCE_RATE, BALANCE_WINDOW
 
     assert (f"within {BALANCE_ANGLE_DEG:g} deg of upright" in BALANCE_HELP and f"within {BALANCE_RATE:g} rad/s"
             in BALANCE_HELP and f"last {BALANCE_WINDOW:g} s" in BALANCE_HELP)

@@ -7,7 +7,8 @@ import pytest
 
 from controller import ControllerParams
 from motor import MotorParams
-from orchestrator.direct import Rates, Setup, simulate_direct
+from orchestrator.engines.direct import simulate_direct
+from orchestrator.runtypes import Rates, Setup
 from plant import Pulse
 
 d = math.radians

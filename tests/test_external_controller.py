@@ -18,8 +18,8 @@ import pytest
 
 from controller import Supervisor
 from orchestrator import load_scenario, simulate
+from orchestrator.engines.master import CoSimulationError
 from orchestrator.external import ControllerInterfaceError, check_controller_fmu
-from orchestrator.master import CoSimulationError
 
 HERE = Path(__file__).parent
 SCENARIO = "fig4_04_1khz"   # LQR balance at 1 kHz, ideal actuator: the gain alone decides the trace
@@ -133,7 +133,7 @@ def test_an_fmu_that_fails_ends_its_run_with_its_message(scenario, user_fmu, par
 
 
 def test_an_fmu_that_hangs_is_ended(scenario, user_fmu, tmp_path, monkeypatch):
-    import orchestrator.isolated as isolated
+    import orchestrator.engines.isolated as isolated
 
     broken = _build_fmu(tmp_path, _gain(scenario), hang_at=0.1)
     monkeypatch.setattr(isolated, "HANG_TIMEOUT", 3.0)
@@ -190,7 +190,7 @@ def test_a_roa_of_a_user_fmu_counts_a_failing_run_as_failed(scenario, user_fmu, 
     """Two starts on one worker: the user's LQR balances both, as the Supervisor's does (from 1.94 s and
     2.01 s); the same FMU made to fail balances none, and every run is a row with error 1."""
     from orchestrator import roa_map
-    from orchestrator.sweeps import Cluster
+    from orchestrator.studies.sweeps import Cluster
 
     scenario = load_scenario(SCENARIO)
     scenario.stop_time = 2.6
@@ -206,7 +206,7 @@ def test_a_roa_of_a_user_fmu_counts_a_failing_run_as_failed(scenario, user_fmu, 
 
 
 def test_a_failing_user_fmu_is_a_failed_run_of_a_sweep(scenario, tmp_path):
-    from orchestrator.sweeps import run_controller_point
+    from orchestrator.studies.sweeps import run_controller_point
 
     failing = _build_fmu(tmp_path, _gain(scenario), nan_at=0.1)
     result = run_controller_point(scenario, ["plant.theta_b0_deg=0.3"], failing)

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 
+from orchestrator.config.scenario import load_scenario
+from orchestrator.config.ssp import make_ssp
 from orchestrator.run import simulate
-from orchestrator.scenario import load_scenario
-from orchestrator.ssp import make_ssp
 from plant import Pulse
 
 libcosim = pytest.importorskip("libcosimpy.CosimExecution", reason="libcosimpy is a test dependency")
@@ -49,7 +49,7 @@ def _fmpy_run(name, fmu_dir, tmp_path, step, **changes):
     """fmpy's simulate_ssp on the .ssp of scenario ``name`` and our master's rows of the same run."""
     from fmpy.ssp.simulation import simulate_ssp
 
-    from orchestrator.ssp import fmpy_parameter_set
+    from orchestrator.config.ssp import fmpy_parameter_set
 
     scenario = load_scenario(name)
     for key, value in changes.items():
@@ -75,7 +75,7 @@ def test_fmpy_simulate_ssp_reproduces_the_push(fmu_dir, tmp_path):
     read as true."""
     from fmpy.ssp.simulation import simulate_ssp
 
-    from orchestrator.ssp import fmpy_parameter_set
+    from orchestrator.config.ssp import fmpy_parameter_set
 
     scenario, ssp, fmpy_rows, rows = _fmpy_run("fig4_30_1khz", fmu_dir, tmp_path, 1e-3)
     values = {p.name: p.value for p in fmpy_parameter_set(ssp).parameters}

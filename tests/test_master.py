@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from orchestrator.parameters import parameters
+from orchestrator.config.parameters import parameters
+from orchestrator.config.scenario import load_scenario
 from orchestrator.run import simulate
-from orchestrator.scenario import load_scenario
 
 from conftest import cli as acrobike
 
@@ -121,8 +121,8 @@ def test_the_system_file_says_what_a_run_records(fmu_dir, tmp_path):
     naming a variable the system lacks is refused."""
     import zipfile
 
-    from orchestrator.master import CoSimulationError, co_simulate
-    from orchestrator.ssp import make_ssp
+    from orchestrator.config.ssp import make_ssp
+    from orchestrator.engines.master import CoSimulationError, co_simulate
 
     scenario = load_scenario("fig4_04_1khz")
     scenario.stop_time = 0.05

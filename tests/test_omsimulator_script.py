@@ -12,8 +12,8 @@ import zipfile
 import pytest
 from lxml import etree
 
-from orchestrator.scenario import load_scenario
-from orchestrator.ssp import NS, make_ssp, omsimulator_script_path
+from orchestrator.config.scenario import load_scenario
+from orchestrator.config.ssp import NS, make_ssp, omsimulator_script_path
 
 SYSTEM = "acrobike.root"
 
@@ -33,7 +33,7 @@ class _Recorder:
 
 
 def _ssd_truth(ssp):
-    """What the .ssp says, read from its XML (not through orchestrator.ssp): FMUs, typed parameters,
+    """What the .ssp says, read from its XML (not through orchestrator.config.ssp): FMUs, typed parameters,
     connections, base step, stop time."""
     with zipfile.ZipFile(ssp) as zf:
         root = etree.fromstring(zf.read("SystemStructure.ssd"))

@@ -16,7 +16,7 @@ from controller.optimal import (
     solve,
 )
 from motor.params import MotorParams
-from orchestrator.optimal_study import drive_plant
+from orchestrator.studies.optimal_study import drive_plant
 from plant import Acrobot, BicyclePlant, PlantParams
 
 THESIS = {"R": 72.0, "V_batt": 24.0, "I_max": 14.7}

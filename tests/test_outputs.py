@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator.recording import Outputs, folder_lock, write_atomically
+from orchestrator.output.recording import Outputs, folder_lock, write_atomically
 
 ACROBIKE = Path(sys.executable).with_name("acrobike")
 
@@ -139,7 +139,7 @@ class _Stop(Exception):
 
 
 def _record_prepare(monkeypatch, calls):
-    from orchestrator import batch
+    from orchestrator.engines import batch
 
     def prepare(announce=print):
         calls.append("prepare")
@@ -179,14 +179,14 @@ def test_the_engine_is_compiled_in_the_parent_and_said_so_before_the_workers_sta
 
 
 def test_prepare_says_it_compiles_only_when_the_build_is_not_cached(monkeypatch):
-    from orchestrator import batch, engine
+    from orchestrator.engines import batch, jit
 
-    monkeypatch.setattr(engine, "available", lambda: True)
+    monkeypatch.setattr(jit, "available", lambda: True)
     monkeypatch.setattr(batch, "simulate_batch", lambda *args, **kwargs: None)
     lines = []
     for cached in (False, True):
         monkeypatch.setattr(batch, "_ready", False)
-        monkeypatch.setattr(engine, "cached", lambda function, cached=cached: cached)
+        monkeypatch.setattr(jit, "cached", lambda function, cached=cached: cached)
         batch.prepare(announce=lines.append)
     assert lines == ["compiling the batch engine, once: about a minute"]
 
@@ -194,8 +194,8 @@ def test_prepare_says_it_compiles_only_when_the_build_is_not_cached(monkeypatch)
 def test_the_report_of_an_installed_package_is_refused_before_any_run(monkeypatch, capsys, tmp_path):
     """Installed, the package has no docs/ beside it: `acrobike report` says so in one line, exit code 2, and
     neither runs anything nor writes into the package's folder."""
-    from orchestrator import report
     from orchestrator.cli import main
+    from orchestrator.studies import report
 
     site = tmp_path / "site-packages"
     monkeypatch.setattr(report, "TEMPLATE", site / "docs" / "reproduction.in.md")
@@ -208,8 +208,8 @@ def test_the_report_of_an_installed_package_is_refused_before_any_run(monkeypatc
 
 
 def test_a_report_into_a_folder_that_cannot_be_written_is_refused_before_any_run(monkeypatch, capsys, tmp_path):
-    from orchestrator import report
     from orchestrator.cli import main
+    from orchestrator.studies import report
 
     monkeypatch.setattr(report, "_run_all", lambda *args, **kwargs: pytest.fail("ran before checking its inputs"))
     (tmp_path / "file").write_text("")
@@ -218,7 +218,7 @@ def test_a_report_into_a_folder_that_cannot_be_written_is_refused_before_any_run
 
 
 def _fake_table(names, count):
-    from orchestrator import sweeps
+    from orchestrator.studies import sweeps
 
     inputs = [tuple(float(i) for _ in names) for i in range(count)]
     results = [sweeps.failed() | {"error": 0, "balanced": i % 2, "peak_tau": 1.0 + i} for i in range(count)]
@@ -226,8 +226,8 @@ def _fake_table(names, count):
 
 
 def test_roa_and_sweep_tags_keep_their_files_apart(monkeypatch, capsys, tmp_path):
-    from orchestrator import sweeps
     from orchestrator.cli import main
+    from orchestrator.studies import sweeps
 
     monkeypatch.setattr(sweeps, "roa_map", lambda *a, **k: _fake_table([n for n, _ in sweeps.ROA_AXES], 3))
     monkeypatch.setattr(sweeps, "sweep", lambda *a, **k: _fake_table(["controller.kp"], 2))

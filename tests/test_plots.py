@@ -8,11 +8,11 @@ import matplotlib
 import numpy as np
 import pytest
 
-from orchestrator import sweeps
 from orchestrator.cli import main
-from orchestrator.direct import RECORD_DTYPE
-from orchestrator.plotting import Trace, draw_runs, panel_kinds, plot_runs, trace_from_csv, wrap_phrases
-from orchestrator.recording import UNITS, read_result
+from orchestrator.output.plotting import Trace, draw_runs, panel_kinds, plot_runs, trace_from_csv, wrap_phrases
+from orchestrator.output.recording import UNITS, read_result
+from orchestrator.runtypes import RECORD_DTYPE
+from orchestrator.studies import sweeps
 from plant import PlantParams
 
 matplotlib.use("Agg")
@@ -182,8 +182,8 @@ def test_no_drive_current_without_a_drive():
 def test_the_batch_engine_has_no_drive_current_without_a_drive_and_no_time_to_balance_unbalanced():
     """The kernels as Python (the build's arithmetic): the ideal actuator's peak_i_a is NaN, the drive's not;
     a run that ends off upright has no time to balance."""
-    from orchestrator.batch import simulate_batch
-    from orchestrator.scenario import load_scenario
+    from orchestrator.config.scenario import load_scenario
+    from orchestrator.engines.batch import simulate_batch
 
     setups = []
     for name in ("fig4_04_1khz", "default"):

@@ -2,8 +2,8 @@
 
 import pytest
 
-from orchestrator import report
-from orchestrator.scenario import load_scenario
+from orchestrator.config.scenario import load_scenario
+from orchestrator.studies import report
 
 TEXT = report.REPORT.read_text(encoding="utf-8")
 

@@ -6,7 +6,7 @@ import tomllib
 
 import pytest
 
-from orchestrator.scenario import (
+from orchestrator.config.scenario import (
     BLOCKS,
     ROOT,
     SCENARIO_DIR,
@@ -129,8 +129,8 @@ def test_the_cli_refuses_a_motor_section_in_an_ideal_file(tmp_path):
 
 
 def test_the_reference_in_docs_scenarios_md_is_current():
-    """`make references` (orchestrator.scenario_reference) rewrites it from the declarations."""
-    from orchestrator.scenario_reference import BEGIN, DOC_PATH, updated
+    """`make references` (orchestrator.config.scenario_reference) rewrites it from the declarations."""
+    from orchestrator.config.scenario_reference import BEGIN, DOC_PATH, updated
 
     text = DOC_PATH.read_text(encoding="utf-8")
     assert updated(text) == text, "docs/scenarios.md's reference is stale: `make references` rewrites it"

@@ -2,14 +2,14 @@
 
 A scenario file lists what differs from its base; the lock holds every value a run reads, so that a
 change to a base, a declaration's start value or the loader that changes a scenario shows here.
-`make references` (``python -m orchestrator.references --no-traces``) rewrites the lock.
+`make references` (``python -m orchestrator.studies.references --no-traces``) rewrites the lock.
 """
 
 import json
 
 import pytest
 
-from orchestrator.scenario import LOCK_PATH, load_scenario, resolved, scenario_names
+from orchestrator.config.scenario import LOCK_PATH, load_scenario, resolved, scenario_names
 
 LOCK = json.loads(LOCK_PATH.read_text(encoding="utf-8"))
 

@@ -15,12 +15,12 @@ the period-halving check.
 import numpy as np
 import pytest
 
-from orchestrator.batch import STRATEGIES_COMPILED, simulate_batch
-from orchestrator.compare import outcome_problems, trace_deviations
-from orchestrator.references import read_reference
-from orchestrator.report import changed
+from orchestrator.config.scenario import load_scenario, scenario_names
+from orchestrator.engines.batch import STRATEGIES_COMPILED, simulate_batch
+from orchestrator.evaluation.compare import outcome_problems, trace_deviations
 from orchestrator.run import simulate
-from orchestrator.scenario import load_scenario, scenario_names
+from orchestrator.studies.references import read_reference
+from orchestrator.studies.report import changed
 
 #: Scenarios that run in full through the FMUs in `make test`: the seven strategies, the three limit models,
 #: the push (the motor system: `default` below, for 2 s, `swingup_optimal`, and in tests/test_libcosim_ssp.py).
@@ -156,7 +156,7 @@ def test_thesis_timing_is_converged_halving_the_period(name):
     """The thesis-timing period acts as continuous: at half of it the outcome is the same and every
     number moves by less than its tolerance (from its value at the thesis timing, which its regression test
     holds to the thesis's or the reference's)."""
-    from orchestrator.numbers import measure, outcome
+    from orchestrator.evaluation.numbers import measure, outcome
 
     scenario = load_scenario(name)
     rows = simulate(scenario, direct=True)

@@ -8,15 +8,15 @@ import numpy as np
 import pytest
 
 from controller.sensors import DRIFT, GYRO, IMU, POT, SensorParams, Sensors, gaussian
-from orchestrator.recording import SENSOR_COLUMNS
-from orchestrator.sensors_study import IDEAL, with_sensors
+from orchestrator.output.recording import SENSOR_COLUMNS
+from orchestrator.studies.sensors_study import IDEAL, with_sensors
 
 T = 1e-3
 
 
 def _batch_rows(scenario):
     """The direct simulation's rows through the batch engine (the same to the last bit, test below)."""
-    from orchestrator.batch import simulate_batch
+    from orchestrator.engines.batch import simulate_batch
 
     return simulate_batch([scenario.to_setup()], traces=True)[1][0]
 
@@ -171,12 +171,12 @@ def test_a_step_over_too_many_samples_is_refused():
 
 
 def test_a_sensor_step_over_too_many_samples_is_refused_before_any_run():
-    """The sensors' step of a setup is checked where the Supervisor's is (direct.build), so the direct
+    """The sensors' step of a setup is checked where the Supervisor's is (blocks.build), so the direct
     simulation and the batch engine refuse it alike, before running."""
     from dataclasses import replace
 
-    from orchestrator.batch import simulate_batch
-    from orchestrator.direct import build
+    from orchestrator.engines.batch import simulate_batch
+    from orchestrator.engines.blocks import build
 
     setup = with_sensors("fig4_04_1khz", IDEAL, 0.4).to_setup()
     setup = replace(setup, sensors=replace(setup.sensors, sample_period=1e-6),
@@ -212,8 +212,8 @@ def test_the_fmu_measures_as_the_python_model_with_the_same_seed(load):
 def test_ideal_sensors_in_the_loop_change_no_number(name, fmu_dir):
     """The four-FMU (three-FMU) system with ideal sensors gives the run without them, to the last bit,
     in the direct simulation and through the FMUs."""
+    from orchestrator.config.scenario import load_scenario
     from orchestrator.run import simulate
-    from orchestrator.scenario import load_scenario
 
     stop = 0.5 if name == "default" else 1.5
     base = load_scenario(name)
@@ -232,7 +232,7 @@ def test_ideal_sensors_in_the_loop_change_no_number(name, fmu_dir):
 def test_a_noisy_sensor_changes_the_run_alike_on_every_path(fmu_dir):
     """IMU noise (seeded): the FMUs give the direct simulation's run to 1e-9, the batch engine gives it to
     the bit, and it differs from the ideal one."""
-    from orchestrator.batch import simulate_batch
+    from orchestrator.engines.batch import simulate_batch
     from orchestrator.run import simulate
 
     scenario = with_sensors("fig4_30_1khz", dict(IDEAL, imu_noise=math.radians(0.05), seed=3), 0.5)
@@ -249,7 +249,7 @@ def test_a_run_records_what_the_controller_sees(tmp_path):
     """The trace's *_m columns: the sensors' measured angles and estimated rates with the sensors (within a few
     noise σ of the state), the state itself without them; the CSV has them only for a system with sensors."""
     from orchestrator.cli import main
-    from orchestrator.recording import read_result
+    from orchestrator.output.recording import read_result
     from orchestrator.run import simulate
 
     sigma_deg = 0.05
@@ -283,9 +283,10 @@ EVERY_ERROR = {
 def test_the_batch_engine_measures_as_the_scalar_path_to_the_bit(name, stop, errors):
     """With the drive (default) and without it, every sensor error at once: the batch engine's trace and
     evaluation are those of the blocks stepped as objects (the classes the FMUs run), to the last bit."""
-    from orchestrator.batch import RESULT_FIELDS, simulate_batch
-    from orchestrator.direct import build, run_blocks
-    from orchestrator.sweeps import evaluate
+    from orchestrator.engines.batch import RESULT_FIELDS, simulate_batch
+    from orchestrator.engines.blocks import build
+    from orchestrator.engines.direct import run_blocks
+    from orchestrator.studies.sweeps import evaluate
 
     scenario = with_sensors(name, dict(IDEAL, **EVERY_ERROR[errors]), stop)
     setup = scenario.to_setup()
@@ -302,7 +303,7 @@ def test_a_constant_imu_bias_leaves_the_lqr_loop_leaning_as_the_linear_model_say
     """θb_m = θb + b: the sampled LQR loop comes to rest where (A − BK)x = −BK·b·e1, at θb = 6.2·b,
     θp = −106·b (Eq. 3.28, 4.16); the study counts that as standing."""
     from controller import upright_lqr
-    from orchestrator.sensors_study import stays_up, study_scenario
+    from orchestrator.studies.sensors_study import stays_up, study_scenario
     from plant import Acrobot, linearize_upright
 
     model = Acrobot()
@@ -327,7 +328,7 @@ def test_imu_noise_reaches_the_torque_through_the_bicycle_gain(strategy):
     (m̄22 = m22 − m12²/m11 = 0.108 kg m² upright) it is 992 N m/rad, like the LQR's 976 N m/rad. So 0.0063°
     of IMU noise gives about 0.11 N m of torque noise, and 1 N m takes 0.058°."""
     from controller import pfl_lqr, upright_lqr
-    from orchestrator.sensors_study import study_scenario
+    from orchestrator.studies.sensors_study import study_scenario
     from plant import Acrobot
 
     model = Acrobot()
@@ -347,8 +348,8 @@ def test_imu_noise_reaches_the_torque_through_the_bicycle_gain(strategy):
 def test_default_sensors_is_default_with_every_sensor_parameter_stated():
     """`default_sensors`: `default`'s plant, drive, controller, push and rates, the sensors between plant and
     controller with every parameter in the file, sampling with the controller; the study applies the same."""
-    from orchestrator.scenario import SCENARIO_DIR, load_scenario
-    from orchestrator.sensors_study import SCENARIO_SENSORS, scenario_sensor_settings
+    from orchestrator.config.scenario import SCENARIO_DIR, load_scenario
+    from orchestrator.studies.sensors_study import SCENARIO_SENSORS, scenario_sensor_settings
 
     default, sensed = load_scenario("default"), load_scenario(SCENARIO_SENSORS)
     assert sensed.system == "motor_sensors"
@@ -367,9 +368,9 @@ def test_default_sensors_balances_through_the_push_for_every_seed():
     """The noise of `default_sensors` over 8 seeds (the study: 32): every run stays up through the push and
     ends within 0.1° of upright. With 0.05° of IMU noise instead of 0.02° some fall; a bias of −0.01°
     against the push fells most, +0.01° none (docs/sensors.md)."""
-    from orchestrator.batch import simulate_batch
-    from orchestrator.scenario import load_scenario
-    from orchestrator.sensors_study import stays_up
+    from orchestrator.config.scenario import load_scenario
+    from orchestrator.engines.batch import simulate_batch
+    from orchestrator.studies.sensors_study import stays_up
 
     scenario = load_scenario("default_sensors")
     seeds = [scenario.with_set([f"sensors.seed={s}"]).to_setup() for s in range(1, 9)]
@@ -389,8 +390,8 @@ def test_default_sensors_balances_through_the_push_for_every_seed():
 @pytest.mark.slow
 def test_default_sensors_balances_through_the_push_through_the_fmus(fmu_dir):
     """The whole 6 s of `default_sensors` through the four FMUs: the direct run's numbers to 1e-9."""
+    from orchestrator.config.scenario import load_scenario
     from orchestrator.run import simulate
-    from orchestrator.scenario import load_scenario
 
     scenario = load_scenario("default_sensors")
     fmus, direct = simulate(scenario, fmu_dir=fmu_dir), simulate(scenario, direct=True)
@@ -404,7 +405,7 @@ def test_the_study_draws_its_figures_from_its_shipped_tables(tmp_path):
     import shutil
     from pathlib import Path
 
-    from orchestrator.sensors_study import main
+    from orchestrator.studies.sensors_study import main
 
     figures = Path(__file__).parents[1] / "docs" / "figures"
     for name in ("sensors_success.csv", "sensors_roa.csv", "sensors_roa_map.csv"):

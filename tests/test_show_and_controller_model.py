@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from orchestrator.cli import _sweep_scenario, _write_sweep_json, build_parser
-from orchestrator.design import lqr_designs
-from orchestrator.provenance import describe
-from orchestrator.scenario import SCENARIO_DIR, load_scenario
+from orchestrator.config.design import lqr_designs
+from orchestrator.config.scenario import SCENARIO_DIR, load_scenario
+from orchestrator.output.provenance import describe
 
 from conftest import cli as acrobike
 

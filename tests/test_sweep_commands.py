@@ -1,4 +1,5 @@
-"""`acrobike roa` / `acrobike sweep` and their API (orchestrator.sweeps) on a local and on a started Dask cluster."""
+"""`acrobike roa` / `acrobike sweep` and their API (orchestrator.studies.sweeps) on a local and on a started Dask
+cluster."""
 
 import math
 import shutil
@@ -10,10 +11,11 @@ import time
 import numpy as np
 import pytest
 
-from orchestrator import sweeps
 from orchestrator.cli import main
-from orchestrator.direct import RECORD_DTYPE, simulate_direct
-from orchestrator.scenario import load_scenario
+from orchestrator.config.scenario import load_scenario
+from orchestrator.engines.direct import simulate_direct
+from orchestrator.runtypes import RECORD_DTYPE
+from orchestrator.studies import sweeps
 
 
 def _scenario(stop_time=3.0):
@@ -182,7 +184,7 @@ def test_a_started_dask_scheduler_and_worker_give_the_local_result(tmp_path):
 
 def test_the_sweep_api_is_importable_from_the_package():
     import orchestrator
-    from orchestrator.scenario import load_scenario as loader
+    from orchestrator.config.scenario import load_scenario as loader
 
     assert orchestrator.roa_map is sweeps.roa_map and orchestrator.sweep is sweeps.sweep
     assert orchestrator.load_scenario is loader

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from controller import ControllerParams
-from orchestrator.direct import Setup, simulate_direct
+from orchestrator.engines.direct import simulate_direct
+from orchestrator.runtypes import Setup
 from plant import Pulse
 
 pytestmark = pytest.mark.slow

@@ -9,8 +9,9 @@ import pytest
 
 from controller import ControllerParams, Supervisor
 from controller import throw as th
-from orchestrator.direct import build, run_blocks, simulate_direct
-from orchestrator.scenario import load_scenario
+from orchestrator.config.scenario import load_scenario
+from orchestrator.engines.blocks import build
+from orchestrator.engines.direct import run_blocks, simulate_direct
 from plant import Acrobot, PlantParams, linearize_upright
 
 #: A plant within ±10 % of Table 2.1 (m_p, r_p up, r_b down) on which the LQR designed on
@@ -114,7 +115,7 @@ def test_state_restores_bit_for_bit_mid_flight():
 
 
 def test_sweeps_of_the_learned_throw_run_on_both_engines_alike():
-    from orchestrator import sweeps
+    from orchestrator.studies import sweeps
 
     scenario = load_scenario("swingup").with_set(["plant.theta_b0_deg=0.3", "plant.theta_p0_deg=0"])
     scenario.stop_time = 2.5

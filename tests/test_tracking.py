@@ -9,8 +9,8 @@ import pytest
 from controller import ControllerParams, Supervisor
 from controller.tracking import reference, shipped_trajectory
 from orchestrator import evaluate, load_scenario, simulate
-from orchestrator.optimal_check import deviation
-from orchestrator.optimal_study import TRAJECTORY_MODULE, ship
+from orchestrator.studies.optimal_check import deviation
+from orchestrator.studies.optimal_study import TRAJECTORY_MODULE, ship
 from plant import PlantParams
 
 MODEL = PlantParams(J_rotor=7.5e-5, gear_ratio=24.0)
@@ -73,7 +73,8 @@ def test_the_state_restores_the_tracker_mid_flight():
 
 
 def test_the_shipped_plan_is_the_optimiser_s(tmp_path):
-    """controller/optimal_trajectory.py is what `python -m orchestrator.optimal_study --ship` writes for its drive."""
+    """controller/optimal_trajectory.py is what `python -m orchestrator.studies.optimal_study --ship` writes for its
+    drive."""
     shipped = runpy.run_path(str(TRAJECTORY_MODULE))
     drive = shipped["DRIVE"]
     path = tmp_path / "plan.py"

@@ -44,7 +44,8 @@ def trace_deviations(rows: np.ndarray, reference: np.ndarray, tolerance_deg: flo
 
 
 def outcome_problems(rows: np.ndarray, regression: dict) -> list[str]:
-    """Checks of a run against its scenario's ``outcome`` and ``[regression.numbers]`` (orchestrator.numbers).
+    """Checks of a run against its scenario's ``outcome`` and ``[regression.numbers]``
+    (orchestrator.evaluation.numbers).
 
     Parameters
     ----------

@@ -15,9 +15,9 @@ import time
 
 import numpy as np
 
+from ..config.scenario import load_scenario
+from ..run import DEFAULT_FMU_DIR, simulate
 from . import sweeps
-from .run import DEFAULT_FMU_DIR, simulate
-from .scenario import load_scenario
 
 GRID = 100
 TARGET_S = 60.0
@@ -54,7 +54,7 @@ def main(argv: list[str] | None = None) -> int:
     rates["map"] = len(table) / whole_map
     balanced["map"] = int(table["balanced"].sum())
 
-    from .batch import simulate_batch
+    from ..engines.batch import simulate_batch
 
     simulate_batch([scenario.to_setup()])  # load the compiled engine
     t0 = time.perf_counter()

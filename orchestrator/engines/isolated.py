@@ -1,7 +1,7 @@
 """A co-simulation in a child process, watched: for systems with an FMU from outside the project.
 
 A user's FMU may crash its process, hang in a call or never return. ``co_simulate_isolated`` runs
-``master.co_simulate`` in a child Python process (``python -m orchestrator.isolated``) and watches it: the
+``master.co_simulate`` in a child Python process (``python -m orchestrator.engines.isolated``) and watches it: the
 child reports its progress on a pipe of its own; when it reports nothing for ``timeout`` seconds it is killed
 and the run ends with CoSimulationError, as it does when the child dies or an FMU call fails, with the
 FMU's message. The caller's process and its other runs go on. The child ignores Ctrl-C; the caller's
@@ -22,7 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .interrupt import Interrupted
+from ..interrupt import Interrupted
+from ..paths import PROJECT_ROOT
 from .master import CoSimulationError
 
 #: Seconds without progress (a hundredth of the run) after which the child is taken to hang.
@@ -64,7 +65,7 @@ def co_simulate_isolated(ssp_path: Path, stop_time: float, output_interval: floa
         read_fd, write_fd = os.pipe()
         request = {"ssp": str(ssp_path), "stop_time": stop_time, "output_interval": output_interval,
                    "out": str(out), "report_fd": write_fd}
-        child = subprocess.Popen([sys.executable, "-m", "orchestrator.isolated", json.dumps(request)],
+        child = subprocess.Popen([sys.executable, "-m", "orchestrator.engines.isolated", json.dumps(request)],
                                  stdin=subprocess.DEVNULL, stdout=log, stderr=log, pass_fds=(write_fd,),
                                  cwd=tmp, env=_child_env())
         os.close(write_fd)
@@ -91,7 +92,7 @@ def co_simulate_isolated(ssp_path: Path, stop_time: float, output_interval: floa
 def _child_env() -> dict:
     """The environment of the child: this one, with the project importable as it is here."""
     env = dict(os.environ)
-    root = str(Path(__file__).resolve().parent.parent)
+    root = str(PROJECT_ROOT)
     env["PYTHONPATH"] = os.pathsep.join([root, *([env["PYTHONPATH"]] if env.get("PYTHONPATH") else [])])
     return env
 

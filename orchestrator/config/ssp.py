@@ -17,9 +17,9 @@ from lxml import etree
 
 from fmus.modeldescription import xml_double
 
+from ..paths import SYSTEM_DIR
 from .parameters import parameters
 
-SYSTEM_DIR = Path(__file__).parent / "systems"
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
@@ -46,7 +46,7 @@ class SystemFile:
     path: Path
     components: list[Component]
     connections: list[tuple[str, str, str, str]]  # (from element, output, to element, input)
-    record: dict[str, str]  # value of direct.record -> "instance.variable" or "push"
+    record: dict[str, str]  # value of runtypes.record -> "instance.variable" or "push"
 
 
 def _ssv(tag: str) -> str:
@@ -88,7 +88,7 @@ def make_ssp(scenario, fmu_dir: Path, out: Path, controller=None) -> Path:
     rates = scenario.rates
     sources = {}
     if controller is not None:
-        from .external import controller_parameters
+        from ..external import controller_parameters
 
         use_controller_fmu(root, controller)
         sources[_component(root, "controller").get("source")] = Path(controller.path)
@@ -146,7 +146,7 @@ def use_controller_fmu(root, controller) -> None:
         The template's SystemStructureDescription, changed in place.
     controller : orchestrator.external.ControllerFmu
     """
-    from .external import DRIVE_INPUTS, MODE_OUTPUT, TORQUE_OUTPUT
+    from ..external import DRIVE_INPUTS, MODE_OUTPUT, TORQUE_OUTPUT
 
     comp = _component(root, "controller")
     stem = Path(controller.path).stem
@@ -190,8 +190,8 @@ def read_system(path: Path) -> SystemFile:
 
 def _record(root, path) -> dict[str, str]:
     """The system's org.acrobike.record annotation: what a run records, from where; ValueError if it is
-    missing or names a value ``direct.record`` does not have."""
-    from .direct import RECORD_VALUES
+    missing or names a value ``runtypes.record`` does not have."""
+    from ..runtypes import RECORD_VALUES
 
     values = root.findall("ssd:System/ssd:Annotations/ssc:Annotation[@type='org.acrobike.record']"
                           "/acrobike:Record/acrobike:Value", NS)

@@ -7,7 +7,7 @@ it is connected to, steps from t over its own step, and reads back its outputs. 
 outputs are held between their updates. Communication points are k·h, never accumulated,
 and the run ends exactly on the stop time.
 
-The recorded row at t is taken just before the plant steps, as in orchestrator.direct, through
+The recorded row at t is taken just before the plant steps, as in orchestrator.engines.direct, through
 the same ``record``: the plant's state at t and the outputs of controller and motor applied over
 the step, read where the system file's org.acrobike.record annotation names them.
 """
@@ -26,10 +26,10 @@ import numpy as np
 from fmus.host import Fmu, FmuError
 from plant import Pulse
 
-from .direct import RECORD_DTYPE, RECORD_VALUES, base_steps, record
-from .interrupt import Interrupted
-from .parameters import DISTURBANCE_NAMES
-from .ssp import read_system
+from ..config.parameters import DISTURBANCE_NAMES
+from ..config.ssp import read_system
+from ..interrupt import Interrupted
+from ..runtypes import RECORD_DTYPE, RECORD_VALUES, base_steps, record
 
 #: An FMU refused a call: the text names the instance, the call, the status and the FMU's message.
 CoSimulationError = FmuError

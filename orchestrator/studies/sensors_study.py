@@ -1,4 +1,4 @@
-"""What sensor errors the balance and the swing-up tolerate (``python -m orchestrator.sensors_study``).
+"""What sensor errors the balance and the swing-up tolerate (``python -m orchestrator.studies.sensors_study``).
 
 One error at a time, the others ideal, the sensors sampling at the controller's 1 kHz between plant
 and Supervisor, the ideal actuator:
@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .scenario import SCENARIO_DIR, Scenario, from_dict, load_scenario, scenario_data
+from ..config.scenario import SCENARIO_DIR, Scenario, from_dict, load_scenario, scenario_data
 from .sweeps import Cluster, run_points, sweep
 
 #: Seeds per noise level.

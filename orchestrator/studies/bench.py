@@ -15,11 +15,11 @@ from pathlib import Path
 
 from plant import Pulse
 
-from .direct import simulate_direct
-from .master import co_simulate
-from .run import DEFAULT_FMU_DIR
-from .scenario import load_scenario
-from .ssp import make_ssp
+from ..config.scenario import load_scenario
+from ..config.ssp import make_ssp
+from ..engines.direct import simulate_direct
+from ..engines.master import co_simulate
+from ..run import DEFAULT_FMU_DIR
 
 SIM_TIME = 10.0
 
@@ -47,7 +47,7 @@ def main() -> int:
     timings = {}
     import scipy.linalg  # noqa: F401 - imported before timing: the direct run designs its LQR gains with it
 
-    from .batch import prepare, simulate_batch
+    from ..engines.batch import prepare, simulate_batch
 
     prepare()
     start = time.perf_counter()

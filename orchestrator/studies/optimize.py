@@ -18,8 +18,8 @@ import numpy as np
 
 from controller.optimal import LIMIT_MODELS, momentum_bound, solve
 
+from ..config.scenario import Scenario
 from .optimal_check import deviation, problem_for, resimulate
-from .scenario import Scenario
 from .sweeps import evaluate
 
 CSV_COLUMNS = ("time", "theta_b_deg", "theta_p_deg", "omega_b", "omega_p", "tau", "i_a", "v_a")

@@ -10,7 +10,7 @@ interval, s), ``[plant]``, ``[motor]``, ``[controller]``, ``[sensors]`` (FMU par
 ``duration`` s). A file may have only its system's blocks; a base's blocks that the system lacks are
 left out. ``title``, ``source`` and ``[regression]`` are the file's own: the band around the reference
 trace (``tolerance_deg``), how the run ends (``outcome``, and ``thesis_outcome`` where the thesis's
-differs) and ``[regression.numbers]``, the figure's numbers (orchestrator.numbers) with the thesis's
+differs) and ``[regression.numbers]``, the figure's numbers (orchestrator.evaluation.numbers) with the thesis's
 value, the value here and a tolerance. docs/scenarios.md describes the format and every key.
 """
 
@@ -27,8 +27,9 @@ from controller.fmu_values import GAINS, gain_names
 from controller.params import PLANT_MODEL_FIELDS
 from plant import BicyclePlant, Pulse
 
-from .direct import Rates, Setup, base_steps, check_push
-from .numbers import NUMBERS, OUTCOMES, THESIS_OUTCOMES
+from ..evaluation.numbers import NUMBERS, OUTCOMES, THESIS_OUTCOMES
+from ..paths import SCENARIO_DIR
+from ..runtypes import Rates, Setup, base_steps, check_push
 from .parameters import (
     DISTURBANCE_NAMES,
     controller_from,
@@ -39,8 +40,6 @@ from .parameters import (
     resolve_name,
     sensors_from,
 )
-
-SCENARIO_DIR = Path(__file__).parent / "scenarios"
 
 
 def parse_value(raw: str, text: str) -> Any:
@@ -110,7 +109,7 @@ class Scenario:
             degrees for ``*_deg`` names; ``disturbance.magnitude``, ``.start`` and ``.duration`` set the
             push (N m, s).
         check : bool
-            Check the result at once (as ``check``); without it, ``to_setup`` and ``direct.build``
+            Check the result at once (as ``check``); without it, ``to_setup`` and ``blocks.build``
             still refuse bad values.
 
         Returns

@@ -9,13 +9,13 @@ from datetime import UTC, datetime
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
-from .design import lqr_designs
-from .parameters import INSTANCE_FMUS
+from ..config.design import lqr_designs
+from ..config.parameters import INSTANCE_FMUS
+from ..config.scenario import Scenario, file_hashes
+from ..paths import PROJECT_ROOT
 from .recording import write_atomically
-from .scenario import Scenario, file_hashes
 
 PACKAGES = ("acrobike", "numpy", "scipy", "matplotlib", "fmpy", "pythonfmu", "numba", "dask")
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def describe(scenario: Scenario, assignments: list[str], direct: bool, fmu_dir: Path | None) -> dict:
@@ -87,7 +87,7 @@ def write_sidecar(path: Path, info: dict) -> Path:
 def sidecar_scenario(trace: Path) -> Scenario | None:
     """The scenario, with its --set applied, of the run that wrote ``trace`` (from NAME.json beside it);
     None when there is no sidecar, or one that no longer makes a scenario."""
-    from .scenario import load_scenario
+    from ..config.scenario import load_scenario
 
     try:
         info = json.loads(Path(trace).with_suffix(".json").read_text(encoding="utf-8"))
@@ -105,7 +105,7 @@ def _version(package: str) -> str | None:
 
 def _git_revision() -> str | None:
     try:
-        done = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "HEAD"], capture_output=True, text=True,
+        done = subprocess.run(["git", "-C", str(PROJECT_ROOT), "rev-parse", "HEAD"], capture_output=True, text=True,
                               check=False, timeout=5)
     except (OSError, subprocess.TimeoutExpired):
         return None

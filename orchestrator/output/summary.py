@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .numbers import contacts, lqr_time
+from ..evaluation.numbers import contacts, lqr_time
 
 
 def summarize(rows: np.ndarray, with_motor: bool = True) -> str:

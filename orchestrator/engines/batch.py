@@ -4,13 +4,13 @@ Each trajectory is ``run_one``: sensors → controller → drive → plant on th
 own step, the disturbance pulse on the bicycle joint, over the models' kernels (plant.kernels,
 motor.kernels, controller.laws, the sensors', the learned throw's and the tracker's), which are the
 scalar classes' own arithmetic. ``simulate_direct`` runs its one trajectory here too. Set-up
-(parameters, LQR designs, rates, the start) is the classes': ``direct.build`` makes the blocks and
+(parameters, LQR designs, rates, the start) is the classes': ``blocks.build`` makes the blocks and
 their constants are packed, one record per trajectory.
 
 The engine evaluates each run as ``sweeps.evaluate`` does, without keeping its trace; traces are
 kept on request (``traces=True``). It runs on one core: Dask spreads the batches
-(orchestrator.sweeps). With numba installed it is numba's build (orchestrator.engine: compiled once,
-``prepare`` or ``python -m orchestrator.batch``, and cached under the kernels' code); without it, the
+(orchestrator.studies.sweeps). With numba installed it is numba's build (orchestrator.engines.jit: compiled once,
+``prepare`` or ``python -m orchestrator.engines.batch``, and cached under the kernels' code); without it, the
 same kernels run as Python, to the same bits.
 """
 
@@ -32,10 +32,11 @@ from plant.kernel import kernel
 from plant.limits import LIMIT_MODELS
 from plant.tolerances import TIME_TOL
 
-from . import criterion as balance
-from . import engine
-from .criterion import CRITERION
-from .direct import RECORD_DTYPE, Setup, build
+from ..evaluation import criterion as balance
+from ..evaluation.criterion import CRITERION
+from ..runtypes import RECORD_DTYPE, Setup
+from . import jit
+from .blocks import build
 
 #: what a run's status means
 STATUS_TEXT = {pk.OK: "ran to the end", pk.EVENTS: f"more than {pk.MAX_EVENTS_PER_SUBSTEP} limit events in one RK4 "
@@ -245,11 +246,11 @@ def prepare(announce=print) -> None:
     """Compile the engine (or load its cached build) now, saying so when it compiles: the first use in a
     process, before any Dask worker starts. Without numba, nothing to do."""
     global _ready
-    if _ready or not engine.available():
+    if _ready or not jit.available():
         _ready = True
         return
-    function = engine.compiled(run_all)
-    if not engine.cached(function):
+    function = jit.compiled(run_all)
+    if not jit.cached(function):
         announce("compiling the batch engine, once: about a minute")
     simulate_batch([Setup(stop_time=1e-3)], compiled=True)
     _ready = True
@@ -272,10 +273,10 @@ def simulate_batch(setups: list[Setup], traces: bool = False, compiled: bool | N
     rows = np.zeros(n, dtype=np.int64)
     kept = np.zeros((n if traces else 1, batch.rows if traces else 1, len(RECORD_DTYPE.names)))
     if compiled is None:
-        compiled = engine.available()
+        compiled = jit.available()
     if compiled:
         if n:
-            engine.compiled(run_all)(batch.ints, batch.reals, batch.plant, batch.controller, batch.drive,
+            jit.compiled(run_all)(batch.ints, batch.reals, batch.plant, batch.controller, batch.drive,
                                      batch.drive_state, batch.sensors, batch.plans, CRITERION, results, status,
                                      rows, kept, traces)
     else:

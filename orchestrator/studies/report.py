@@ -19,11 +19,11 @@ from typing import Callable
 
 import numpy as np
 
-from .numbers import label, measure, outcome, outcome_matches
-from .recording import write_atomically
-from .scenario import Scenario, load_scenario, scenario_names
+from ..config.scenario import Scenario, load_scenario, scenario_names
+from ..evaluation.numbers import label, measure, outcome, outcome_matches
+from ..output.recording import write_atomically
+from ..paths import PROJECT_ROOT
 
-PROJECT_ROOT = Path(__file__).resolve().parents[1]
 TEMPLATE = PROJECT_ROOT / "docs" / "reproduction.in.md"
 REPORT = PROJECT_ROOT / "docs" / "reproduction.md"
 FIGURES = PROJECT_ROOT / "docs" / "figures"
@@ -131,7 +131,8 @@ def _j_tot():
 def _lqr_region():
     from controller import ControllerParams
 
-    from .direct import Setup, simulate_direct
+    from ..engines.direct import simulate_direct
+    from ..runtypes import Setup
 
     ends = {}
     for theta_b in (0.6, 0.7):
@@ -310,7 +311,7 @@ def _period_text(scenario: Scenario) -> str:
 
 def run_rows(scenario: Scenario) -> np.ndarray:
     """The rows of a scenario's run as the report measures it (direct simulation)."""
-    from .direct import simulate_direct
+    from ..engines.direct import simulate_direct
 
     return simulate_direct(scenario.to_setup())
 
@@ -399,7 +400,7 @@ def scenario_lines(name: str, rows: np.ndarray, twin_rows: np.ndarray | None) ->
 
 def _plot_figure(name: str, rows: np.ndarray, twin_rows: np.ndarray | None, folder: Path = FIGURES) -> Path:
     """Angles, torque and mode of the scenario, its 1 kHz twin dashed (plotting.plot_runs); a small PNG."""
-    from .plotting import Trace, plot_runs
+    from ..output.plotting import Trace, plot_runs
 
     scenario = load_scenario(name)
     plant = scenario.to_setup().plant
@@ -470,7 +471,7 @@ def _run_all(jobs: list[tuple[str, dict]], workers: int | None = None, log=None)
     log = log or sys.stderr
     from distributed import as_completed
 
-    from .batch import prepare
+    from ..engines.batch import prepare
     from .sweeps import Cluster
 
     order = sorted(jobs, key=lambda j: -_cost(j[0]) / j[1].get("period_factor", 1.0))

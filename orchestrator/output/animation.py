@@ -200,6 +200,46 @@ def animate(rows: np.ndarray, path: Path, params: PlantParams | None = None, tit
         plt.close(fig)
 
 
+def _draw_still(ax, p: PlantParams, title: str, tau_label: str) -> None:
+    """What does not move on the animation's axes: the ground, the bicycle's stops, the legend and the torque
+    bar's track with its label (empty without a torque)."""
+    from matplotlib.lines import Line2D
+
+    reach = p.l + p.r_p
+    ax.set_xlim(-1.15 * reach, 1.15 * reach)
+    ax.set_ylim(-0.3 * reach, 1.25 * reach)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if title:
+        ax.set_title(title, fontsize=SMALL_FONTSIZE)
+    ax.axhline(0.0, color="0.3", lw=2)
+    for side in (-1.0, 1.0):   # the frame's stops, from the ground joint
+        a = side * p.theta_b_lim
+        ax.plot([0.0, 1.1 * p.l * math.sin(a)], [0.0, 1.1 * p.l * math.cos(a)], color="0.6", ls="--", lw=1)
+    ax.legend([Line2D([], [], color="0.6", ls="--", lw=1), Line2D([], [], color="tab:red", ls=":", lw=1)],
+              [f"bicycle's stops ±{math.degrees(p.theta_b_lim):g}°",
+               f"pendulum's stops ±{math.degrees(p.theta_p_lim):g}° (on the frame)"],
+              loc="lower center", ncol=2, fontsize=SMALL_FONTSIZE, frameon=False)
+    ax.plot([-0.5 * reach, 0.5 * reach], [1.15 * reach] * 2, color="0.85", lw=6)
+    ax.text(0.0, 1.19 * reach, tau_label, ha="center", fontsize=SMALL_FONTSIZE)
+
+
+def _moving_parts(ax) -> tuple:
+    """The artists a frame sets, empty: the frame, the rod, the bob, the pendulum's two stops, the clock, the mode,
+    the speed-up and the torque bar."""
+    frame_line, = ax.plot([], [], color="tab:blue", lw=4, solid_capstyle="round")
+    rod_line, = ax.plot([], [], color="tab:orange", lw=2)
+    bob, = ax.plot([], [], "o", color="tab:orange", ms=10)
+    stop_lines = [ax.plot([], [], color="tab:red", ls=":", lw=1)[0] for _ in range(2)]
+    clock = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=FONTSIZE)
+    mode_text = ax.text(0.98, 0.97, "", transform=ax.transAxes, va="top", ha="right", fontsize=FONTSIZE)
+    speed_text = ax.text(0.98, 0.86, "", transform=ax.transAxes, va="top", ha="right", fontsize=FONTSIZE,
+                         fontweight="bold", color="tab:purple")
+    bar, = ax.plot([], [], color="tab:green", lw=6)
+    return frame_line, rod_line, bob, stop_lines, clock, mode_text, speed_text, bar
+
+
 def scene(rows: np.ndarray, params: PlantParams | None = None, title: str = ""):
     """The animation's figure and a function drawing a row on it.
 
@@ -224,7 +264,6 @@ def scene(rows: np.ndarray, params: PlantParams | None = None, title: str = ""):
         Rows without time and angles.
     """
     import matplotlib.pyplot as plt
-    from matplotlib.lines import Line2D
 
     names = rows.dtype.names or ()
     if not {"time", "theta_b_deg", "theta_p_deg"} <= set(names) or len(rows) == 0:
@@ -239,33 +278,8 @@ def scene(rows: np.ndarray, params: PlantParams | None = None, title: str = ""):
     reach = p.l + p.r_p
     fig, ax = plt.subplots(figsize=FIGSIZE, dpi=DPI)
     fig.subplots_adjust(left=0.02, right=0.98, bottom=0.02, top=0.92 if title else 0.98)
-    ax.set_xlim(-1.15 * reach, 1.15 * reach)
-    ax.set_ylim(-0.3 * reach, 1.25 * reach)
-    ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
-    if title:
-        ax.set_title(title, fontsize=SMALL_FONTSIZE)
-    ax.axhline(0.0, color="0.3", lw=2)
-    for side in (-1.0, 1.0):   # the frame's stops, from the ground joint
-        a = side * p.theta_b_lim
-        ax.plot([0.0, 1.1 * p.l * math.sin(a)], [0.0, 1.1 * p.l * math.cos(a)], color="0.6", ls="--", lw=1)
-    frame_line, = ax.plot([], [], color="tab:blue", lw=4, solid_capstyle="round")
-    rod_line, = ax.plot([], [], color="tab:orange", lw=2)
-    bob, = ax.plot([], [], "o", color="tab:orange", ms=10)
-    stop_lines = [ax.plot([], [], color="tab:red", ls=":", lw=1)[0] for _ in range(2)]
-    ax.legend([Line2D([], [], color="0.6", ls="--", lw=1), Line2D([], [], color="tab:red", ls=":", lw=1)],
-              [f"bicycle's stops ±{math.degrees(p.theta_b_lim):g}°",
-               f"pendulum's stops ±{math.degrees(p.theta_p_lim):g}° (on the frame)"],
-              loc="lower center", ncol=2, fontsize=SMALL_FONTSIZE, frameon=False)
-    clock = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", fontsize=FONTSIZE)
-    mode_text = ax.text(0.98, 0.97, "", transform=ax.transAxes, va="top", ha="right", fontsize=FONTSIZE)
-    speed_text = ax.text(0.98, 0.86, "", transform=ax.transAxes, va="top", ha="right", fontsize=FONTSIZE,
-                         fontweight="bold", color="tab:purple")
-    ax.plot([-0.5 * reach, 0.5 * reach], [1.15 * reach] * 2, color="0.85", lw=6)   # the torque bar's track
-    bar, = ax.plot([], [], color="tab:green", lw=6)
-    ax.text(0.0, 1.19 * reach, f"τ (full bar {tau_scale:.0f} N m)" if tau is not None else "",
-            ha="center", fontsize=SMALL_FONTSIZE)
+    _draw_still(ax, p, title, f"τ (full bar {tau_scale:.0f} N m)" if tau is not None else "")
+    frame_line, rod_line, bob, stop_lines, clock, mode_text, speed_text, bar = _moving_parts(ax)
 
     def draw(i, speed=1.0):
         top = (p.l * math.sin(tb[i]), p.l * math.cos(tb[i]))

@@ -1,6 +1,6 @@
 """What any controller can do with a drive: the swing-up problems of controller.optimal over drives and starts.
 
-``python -m orchestrator.optimal_study`` runs, on the local Dask cluster:
+``python -m orchestrator.studies.optimal_study`` runs, on the local Dask cluster:
 
 * the reach problem (how close to upright the bicycle gets) from the 46 rest starts of
   docs/swingup.md with 1 to 4 rocking cycles, for the thesis's drive (24 V, 14.7 A, 72:1);
@@ -23,6 +23,8 @@ import numpy as np
 from controller.optimal import DriveLimits, SwingupProblem, momentum_bound, rocking_phases, solve
 from motor.params import MotorParams
 from plant.params import PlantParams
+
+from ..paths import PROJECT_ROOT
 
 #: The thesis's drive: Table 2.2's motor at 24 V, I_max = 3·I_an, 72:1 (Sec. 2.4-2.5).
 THESIS_DRIVE = {"R": 72.0, "V_batt": 24.0, "I_max": 14.7}
@@ -223,7 +225,7 @@ def plot_frontier(frontier: list[dict], path: Path) -> None:
 
 
 def main(argv=None) -> int:
-    """``python -m orchestrator.optimal_study``."""
+    """``python -m orchestrator.studies.optimal_study``."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("results/optimal_study.json"))
     parser.add_argument("--figure", type=Path, default=Path("docs/figures/optimal_frontier.png"))
@@ -249,7 +251,7 @@ def main(argv=None) -> int:
 
 
 
-TRAJECTORY_MODULE = Path(__file__).resolve().parent.parent / "controller" / "optimal_trajectory.py"
+TRAJECTORY_MODULE = PROJECT_ROOT / "controller" / "optimal_trajectory.py"
 
 
 def _numbers(values, per_line: int = 5, indent: str = "    ") -> str:
@@ -299,7 +301,7 @@ def _trajectory_module(sol, R: float, V_batt: float, I_max: float, margin: float
     plan = sol.trajectory()
     return f'''"""The swing-up that strategy optimal_tracking flies (controller.tracking): generated, do not edit.
 
-Written by ``python -m orchestrator.optimal_study --ship {R:g} {V_batt:g} {I_max:g} {margin:g}``: the
+Written by ``python -m orchestrator.studies.optimal_study --ship {R:g} {V_batt:g} {I_max:g} {margin:g}``: the
 minimum-time single throw of controller.optimal from (30°, 110°) at rest to upright at rest for
 Table 2.1's plant with Table 2.2's rotor reflected at {R:g}:1, contact limits, planned at {margin:g} of
 the drive's V_batt = {V_batt:g} V and I_max = {I_max:g} A. Each row is one interval of the plan:
@@ -332,8 +334,8 @@ REST = (
 
 
 def _replan_on(assignments: tuple[str, ...]) -> dict:
+    from ..config.scenario import load_scenario
     from .optimal_check import problem_for, resimulate
-    from .scenario import load_scenario
     from .sweeps import evaluate
 
     scenario = load_scenario("swingup_optimal").with_set(list(assignments))
@@ -373,7 +375,7 @@ def exact_replan(draws: int, seed: int = 1, spread: float = 10.0, workers: int |
     list of dict
         Per plant: its assignments, whether a plan was found, whether the tracked flight balanced.
     """
-    from .scenario import load_scenario
+    from ..config.scenario import load_scenario
     from .sweeps import Cluster, monte_carlo_draws, scenario_value
 
     scenario = load_scenario("swingup_optimal")

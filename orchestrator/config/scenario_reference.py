@@ -1,6 +1,6 @@
 """The reference of a scenario's sections and keys in docs/scenarios.md, generated from the declarations.
 
-Each block's parameters come from the FMUs' declarations (``orchestrator.parameters``: unit, bounds,
+Each block's parameters come from the FMUs' declarations (``orchestrator.config.parameters``: unit, bounds,
 start value, description), beside the value of ``default``, the root scenario. `make references`
 rewrites the part of docs/scenarios.md between the two markers; a test checks that it is current.
 """
@@ -11,11 +11,12 @@ import math
 from pathlib import Path
 from typing import Any
 
+from ..paths import PROJECT_ROOT
 from .parameters import DISTURBANCE_NAMES, OPTIONS, parameters
 from .scenario import ROOT, SYSTEMS, load_scenario
 
-DOC_PATH = Path(__file__).resolve().parents[1] / "docs" / "scenarios.md"
-BEGIN = "<!-- begin generated: make references (orchestrator/scenario_reference.py) -->"
+DOC_PATH = PROJECT_ROOT / "docs" / "scenarios.md"
+BEGIN = "<!-- begin generated: make references (orchestrator/config/scenario_reference.py) -->"
 END = "<!-- end generated -->"
 BLOCK_TITLES = {"plant": "[plant]: the bicycle Acrobot (BicycleAcrobot FMU)",
                 "motor": "[motor]: the DC motor drive (DCMotorDrive FMU; systems motor, motor_sensors)",

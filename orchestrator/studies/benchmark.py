@@ -4,7 +4,7 @@ fraction of its runs up at 10 s (``acrobike benchmark``, docs/benchmark.md).
 Every case starts the ``swingup`` scenario (Table 2.1's plant, thesis limits, controller and plant at 1 kHz,
 ideal actuator) from rest with the bicycle on a stop; a run scores when it is *up*: over the last 0.5 s of its
 10 s, |θb| ≤ ``UP_THETA_B_DEG`` and |θp| ≤ ``UP_THETA_P_DEG`` (held near upright, off the stops). The
-sweeps' stricter *balanced* (orchestrator.criterion: within 0.05° and 0.01 rad/s) is counted too; sensor
+sweeps' stricter *balanced* (orchestrator.evaluation.criterion: within 0.05° and 0.01 rad/s) is counted too; sensor
 noise keeps a balancing controller from it. The categories:
 
 - ``nominal``: the 46 rest starts of docs/swingup.md (bicycle on either stop, θp = −110°, −100°, …, 110°);
@@ -34,7 +34,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .scenario import Scenario, load_scenario
+from ..config.scenario import Scenario, load_scenario
+from ..paths import PROJECT_ROOT
 from .sweeps import run_points
 
 #: The runs of each drawn category, and the seed of its draws.
@@ -157,7 +158,7 @@ def score(controller, client=None, scheduler: str | None = None, workers: int | 
         ``controller``, and per category its ``runs``, how many ended ``up`` and ``balanced``, ``errors``
         (runs the model or the controller stopped) and ``score`` (up / runs).
     """
-    from .external import is_fmu
+    from ..external import is_fmu
     from .sweeps import Cluster
 
     built_in = BUILT_IN.get(controller) if isinstance(controller, str) else None
@@ -234,8 +235,7 @@ def overall(result: dict) -> float:
 
 
 # ----- the leaderboard of the built-in strategies (make benchmark) -------------------------------------------------
-ROOT = Path(__file__).resolve().parent.parent
-TEMPLATE = ROOT / "docs" / "benchmark.in.md"
+TEMPLATE = PROJECT_ROOT / "docs" / "benchmark.in.md"
 MARKER = "{{ leaderboard }}"
 
 
@@ -251,16 +251,16 @@ def leaderboard_table(results: list[dict]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m orchestrator.benchmark``: score every built-in strategy on one cluster and write
+    """``python -m orchestrator.studies.benchmark``: score every built-in strategy on one cluster and write
     docs/benchmark.md from its template, with each strategy's benchmark.json under build/benchmark/."""
     import argparse
     import time
 
     from .sweeps import Cluster
 
-    parser = argparse.ArgumentParser(prog="python -m orchestrator.benchmark", description=main.__doc__)
+    parser = argparse.ArgumentParser(prog="python -m orchestrator.studies.benchmark", description=main.__doc__)
     parser.add_argument("--workers", type=int)
-    parser.add_argument("--out", default=str(ROOT / "docs" / "benchmark.md"))
+    parser.add_argument("--out", default=str(PROJECT_ROOT / "docs" / "benchmark.md"))
     args = parser.parse_args(argv)
     template = TEMPLATE.read_text(encoding="utf-8")
     if MARKER not in template:
@@ -271,7 +271,8 @@ def main(argv: list[str] | None = None) -> int:
             start = time.perf_counter()
             results.append(score(name, client=client, progress=False))
             timings.append(time.perf_counter() - start)
-            write(results[-1], ROOT / "build" / "benchmark" / name.replace(" ", "_").replace("(", "").replace(")", ""))
+            folder = name.replace(" ", "_").replace("(", "").replace(")", "")
+            write(results[-1], PROJECT_ROOT / "build" / "benchmark" / folder)
             print(f"{name}: mean {overall(results[-1]):.0%} in {timings[-1]:.0f} s", flush=True)
     runs = sum(c["runs"] for c in results[0]["categories"].values())
     text = template.replace(MARKER, leaderboard_table(results)).replace(

@@ -21,8 +21,9 @@ from controller.supervisor import MODE_SWING_UP_1
 from controller.tracking import Trajectory, sampled_plan
 from plant import PlantParams, Pulse
 
-from .direct import build, run_blocks
-from .scenario import Scenario
+from ..config.scenario import Scenario
+from ..engines.blocks import build
+from ..engines.direct import run_blocks
 
 
 def problem_for(scenario: Scenario, **options) -> tuple[SwingupProblem, Scenario]:

@@ -1,8 +1,8 @@
 """Sweeps: region-of-attraction maps, parameter grids and seeded Monte Carlo, run on Dask.
 
 Each point is one direct simulation of a scenario with ``--set`` assignments applied (the
-same models as the FMUs, orchestrator.direct), by one of two engines: ``batch`` (the default,
-orchestrator.batch: the kernels' schedule compiled, many runs per task) or ``scalar`` (the blocks as
+same models as the FMUs, orchestrator.engines.direct), by one of two engines: ``batch`` (the default,
+orchestrator.engines.batch: the kernels' schedule compiled, many runs per task) or ``scalar`` (the blocks as
 objects, the classes the FMUs run, ``direct.run_blocks``, one run at a time): the same numbers to the
 last bit. The points run on a Dask cluster:
 a local one with a process per core by default, or an existing one given by its scheduler
@@ -27,10 +27,11 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from . import criterion, recording
-from .criterion import CRITERION
-from .parameters import parameters, si_name
-from .scenario import Scenario, disturbance_field, parse_value
+from ..config.parameters import parameters, si_name
+from ..config.scenario import Scenario, disturbance_field, parse_value
+from ..evaluation import criterion
+from ..evaluation.criterion import CRITERION
+from ..output import recording
 
 #: Points per Dask task, by engine (and for a user's controller): enough to hide the task overhead, few enough to
 #: balance the cores.
@@ -75,8 +76,8 @@ def time_to_balance(rows: np.ndarray) -> float:
 
 
 def evaluate(rows: np.ndarray, with_motor: bool | None = None) -> dict[str, float]:
-    """The numbers of one run, as the sweeps record them: the batch engine's criterion (orchestrator.criterion)
-    applied to its rows.
+    """The numbers of one run, as the sweeps record them: the batch engine's criterion
+    (orchestrator.evaluation.criterion) applied to its rows.
 
     Parameters
     ----------
@@ -150,7 +151,8 @@ def run_point(scenario: Scenario, assignments: Sequence[str]) -> dict[str, float
     dict
         ``evaluate``'s numbers and ``error``.
     """
-    from .direct import build, run_blocks
+    from ..engines.blocks import build
+    from ..engines.direct import run_blocks
 
     setup = scenario.with_set(list(assignments)).to_setup()
     blocks = build(setup)
@@ -173,7 +175,7 @@ def run_batch(scenario: Scenario, points: Sequence[Sequence[str]]) -> list[dict[
     -------
     list of dict
     """
-    from .batch import simulate_batch
+    from ..engines.batch import simulate_batch
 
     setups = [scenario.with_set(list(a), check=i == 0).to_setup() for i, a in enumerate(points)]
     table, _ = simulate_batch(setups)
@@ -200,7 +202,7 @@ def run_controller_point(scenario: Scenario, assignments: Sequence[str], control
     dict
         ``evaluate``'s numbers and ``error``.
     """
-    from .run import simulate
+    from ..run import simulate
 
     setup = scenario.with_set(list(assignments))
     try:
@@ -221,7 +223,7 @@ def _run_chunk(scenario: Scenario, chunk: list[tuple[str, ...]], engine: str,
 def check_controller(scenario: Scenario, controller) -> None:
     """ControllerInterfaceError (a ValueError) unless the user's controller fits the scenario's loop: an FMU's
     interface, or a Python controller's class."""
-    from .external import check_controller_fmu, is_fmu, python_controller
+    from ..external import check_controller_fmu, is_fmu, python_controller
 
     if is_fmu(controller):
         check_controller_fmu(controller, "motor" in scenario.instances)
@@ -337,28 +339,45 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
     Interrupted
         On Ctrl-C (a KeyboardInterrupt), with the results so far.
     """
+    engine = _checked_engine(scenario, points, engine, controller)
+    size = POINTS_PER_TASK[engine]
+    chunks = [points[i:i + size] for i in range(0, len(points), size)]
+    show = sys.stderr.isatty() if progress is None else progress
+    results, stopped = _run_chunks(scenario, chunks, engine, controller, client, scheduler, workers, show)
+    done = [r for chunk, result in zip(chunks, results, strict=True) for r in (result or [not_run()] * len(chunk))]
+    if stopped:
+        raise Interrupted(done)
+    return done
+
+
+def _checked_engine(scenario: Scenario, points: list[tuple[str, ...]], engine: str, controller) -> str:
+    """The engine the points run on (``controller`` for a user's controller), once the grid's corners and the
+    controller are checked; the batch engine compiled, here, before any worker starts."""
     if engine not in ENGINES:
         raise ValueError(f"engine must be one of {', '.join(ENGINES)}, got {engine!r}")
     for point in points[:1] + points[-1:]:
         scenario.with_set(list(point))
     if controller is not None:
         check_controller(scenario, controller)
-        engine = "controller"
-    elif engine == "batch":
-        from .batch import prepare
+        return "controller"
+    if engine == "batch":
+        from ..engines.batch import prepare
 
         prepare(announce=lambda text: print(text, file=sys.stderr))
+    return engine
+
+
+def _run_chunks(scenario, chunks, engine, controller, client, scheduler, workers, show):
+    """Each chunk of points as one Dask task on ``client`` (else a cluster of its own), until all are done or
+    Ctrl-C: (each chunk's results, None where it did not finish; whether Ctrl-C stopped it)."""
     from tqdm import tqdm
 
-    from .interrupt import StopOnSigint
+    from ..interrupt import StopOnSigint
 
-    size = POINTS_PER_TASK[engine]
-    chunks = [points[i:i + size] for i in range(0, len(points), size)]
-    show = sys.stderr.isatty() if progress is None else progress
     results: list[list[dict[str, float]] | None] = [None] * len(chunks)
     cluster = None if client else Cluster(scheduler, workers)
     with StopOnSigint() as stop, contextlib.nullcontext(client) if client else cluster as client, \
-            tqdm(total=len(points), disable=not show, unit="run") as bar:
+            tqdm(total=sum(map(len, chunks)), disable=not show, unit="run") as bar:
         scattered = client.scatter(scenario, broadcast=True, hash=False)
         futures = {client.submit(_run_chunk, scattered, chunk, engine, controller, pure=False): i
                    for i, chunk in enumerate(chunks)}
@@ -369,10 +388,7 @@ def run_points(scenario: Scenario, points: list[tuple[str, ...]], scheduler: str
             client.cancel(list(futures))
             if cluster is not None:
                 cluster.stop_workers()
-    done = [r for chunk, result in zip(chunks, results, strict=True) for r in (result or [not_run()] * len(chunk))]
-    if stop():
-        raise Interrupted(done)
-    return done
+    return results, stop()
 
 
 def _completed(futures: dict, stop: Callable[[], bool], poll: float = 0.2):

@@ -23,6 +23,8 @@ from pathlib import Path
 
 from plant.kernel import KERNELS
 
+from ..paths import PROJECT_ROOT
+
 JIT_OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True}
 
 
@@ -50,8 +52,7 @@ def build_sources() -> list[Path]:
     """The files a build depends on: every module of the model packages (their kernels and the constants
     the kernels read), every other module that defines kernels (the batch engine's loop, the balance
     criterion) and this file."""
-    root = Path(__file__).resolve().parent.parent
-    files = [f for package in ("plant", "motor", "controller") for f in sorted((root / package).glob("*.py"))]
+    files = [f for package in ("plant", "motor", "controller") for f in sorted((PROJECT_ROOT / package).glob("*.py"))]
     others = sorted({Path(inspect.getfile(f)).resolve() for f in KERNELS} - set(files))
     return [*files, *others, Path(__file__).resolve()]
 

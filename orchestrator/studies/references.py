@@ -19,11 +19,12 @@ import numpy as np
 
 from plant.tolerances import TIME_TOL
 
-from .direct import simulate_direct
-from .scenario import load_scenario, scenario_names, write_lock
-from .scenario_reference import write_doc
+from ..config.scenario import load_scenario, scenario_names, write_lock
+from ..config.scenario_reference import write_doc
+from ..engines.direct import simulate_direct
+from ..paths import PROJECT_ROOT
 
-REFERENCE_DIR = Path(__file__).resolve().parents[1] / "tests" / "reference"
+REFERENCE_DIR = PROJECT_ROOT / "tests" / "reference"
 REFERENCE_SUBSTEP = 2.5e-5
 COLUMNS = ("time", "theta_b_deg", "theta_p_deg")
 #: the angles are kept as float32: 1e-5° near 180°, far inside the 0.05° bands they are compared in
