@@ -134,3 +134,15 @@ def test_a_quiet_stretch_plays_four_times_faster_and_says_so(tmp_path):
     assert "×4" not in {a.get_text() for a in draw(0, 1.0) if hasattr(a, "get_text")}
     with Image.open(animate(rows, tmp_path / "a.gif", fps=5)) as im:   # the file has the schedule's frames
         assert im.n_frames == len(schedule(rows, fps=5)[0]) == 5 + 4 + 5
+
+
+def test_a_run_of_a_scenario_file_is_animated_with_that_file_s_geometry(tmp_path):
+    """A run from a .toml path (not a shipped name) keeps its geometry for `animate`: the sidecar's recorded
+    file is read, not the shipped scenario of the same name."""
+    own = tmp_path / "fig4_04_1khz.toml"   # the shipped name, another pendulum length
+    own.write_text('base = "fig4_04_1khz"\ntitle = "longer frame"\n\n[plant]\nl = 0.95\n')
+    out = tmp_path / "res"
+    assert main(["run", str(own), "--direct", "--quiet", "--stop-time", "0.1", "--out", str(out)]) == 0
+    assert sidecar_scenario(out / "fig4_04_1khz.csv").to_setup().plant.l == 0.95
+    own.unlink()   # the file gone: the recorded name's shipped scenario
+    assert sidecar_scenario(out / "fig4_04_1khz.csv").to_setup().plant.l == PlantParams().l

@@ -85,13 +85,17 @@ def write_sidecar(path: Path, info: dict) -> Path:
 
 
 def sidecar_scenario(trace: Path) -> Scenario | None:
-    """The scenario, with its --set applied, of the run that wrote ``trace`` (from NAME.json beside it);
+    """The scenario, with its --set applied, of the run that wrote ``trace`` (from NAME.json beside it): the
+    scenario file the run recorded, where it still exists, else the shipped scenario of the recorded name;
     None when there is no sidecar, or one that no longer makes a scenario."""
     from ..config.scenario import load_scenario
 
     try:
         info = json.loads(Path(trace).with_suffix(".json").read_text(encoding="utf-8"))
-        return load_scenario(info["scenario"]).with_set(list(info.get("set", [])))
+        files = info.get("scenario_files") or []
+        recorded = Path(files[0]["path"]) if files else None
+        source = str(recorded) if recorded is not None and recorded.is_file() else info["scenario"]
+        return load_scenario(source).with_set(list(info.get("set", [])))
     except (OSError, ValueError, KeyError, TypeError):
         return None
 
