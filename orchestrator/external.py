@@ -135,7 +135,8 @@ def check_controller_fmu(path, with_drive: bool) -> ControllerFmu:
     ------
     ControllerInterfaceError
         Every mismatch, one line each: a missing file or model description, not FMI 2.0 co-simulation, a
-        missing input or output, the wrong causality, type or unit, an input the loop cannot connect.
+        missing input or output, the wrong causality, type or unit, an input the loop cannot connect; when the
+        interface fits, each problem fmpy's validation finds in the model description.
     """
     path = Path(path)
     md = _model_description(path)
@@ -145,6 +146,8 @@ def check_controller_fmu(path, with_drive: bool) -> ControllerFmu:
     known = set(controller_parameter_names())
     parameters = tuple(v.name for v in md.modelVariables
                        if v.causality == "parameter" and v.name in known and v.type == "Real")
+    if not problems:
+        problems = _validation_problems(path)
     if problems:
         raise ControllerInterfaceError("\n".join(f"controller FMU {path.name}: {p}" for p in problems))
     step = md.defaultExperiment.stepSize if md.defaultExperiment is not None else None
@@ -165,6 +168,20 @@ def _model_description(path: Path):
         return fmpy.read_model_description(str(path), validate=False)
     except Exception as exc:  # noqa: BLE001 - fmpy raises anything from zip, XML and schema errors
         raise ControllerInterfaceError(f"controller FMU {path}: cannot read its modelDescription.xml: {exc}") from None
+
+
+def _validation_problems(path: Path) -> list[str]:
+    """Where fmpy's validation of the model description fails, one line each: the run reads the FMU with it
+    (``fmus.host.Fmu``), so such an FMU would fail only once its run had started."""
+    import fmpy
+    from fmpy.model_description import ValidationError
+
+    try:
+        fmpy.read_model_description(str(path))
+    except ValidationError as exc:
+        return [f"its modelDescription.xml does not validate: {' '.join(str(p).split()).lstrip('- ')}"
+                for p in exc.problems]
+    return []
 
 
 def _interface_problems(md, with_drive: bool) -> tuple[list[str], list[str]]:

@@ -148,6 +148,30 @@ def test_the_cli_refuses_a_c_fmu_without_tau_ref_before_it_runs(c_fmu, tmp_path)
     assert "Traceback" not in run.stderr and not (tmp_path / "out" / f"{SCENARIO}.csv").exists()
 
 
+def test_a_model_description_that_does_not_validate_is_refused_before_the_run(c_fmu, tmp_path):
+    """Its units used but not defined: fmpy's validation, which the run's reading of the FMU makes, refuses it,
+    so check_controller_fmu does, one line per problem and exit code 2, not a failed run in the child."""
+    from lxml import etree
+
+    with zipfile.ZipFile(c_fmu) as zf:
+        items = {name: zf.read(name) for name in zf.namelist()}
+    root = etree.fromstring(items["modelDescription.xml"])
+    root.remove(root.find("UnitDefinitions"))
+    items["modelDescription.xml"] = etree.tostring(root, xml_declaration=True, encoding="UTF-8")
+    broken = tmp_path / "broken.fmu"
+    with zipfile.ZipFile(broken, "w") as zf:
+        for name, data in items.items():
+            zf.writestr(name, data)
+    with pytest.raises(ControllerInterfaceError) as err:
+        check_controller_fmu(broken, with_drive=False)
+    lines = str(err.value).splitlines()
+    assert len(lines) == 9 and all(row.startswith("controller FMU broken.fmu: its modelDescription.xml does not "
+                                                  "validate: The unit ") for row in lines), lines
+    assert 'The unit "N.m" of variable "tau_ref"' in lines[4]
+    run = cli_process("run", SCENARIO, "--controller", broken, "--out", tmp_path / "out")
+    assert run.returncode == 2 and lines[4] in run.stderr and "Traceback" not in run.stderr
+
+
 # ----- the C FMU as an FMU: what a strict host may ask of it --------------------------------------------------
 def test_two_instances_keep_their_own_gains_and_inputs(c_fmu):
     from fmus.host import Fmu
