@@ -1,4 +1,4 @@
-"""The four FMUs (BicycleAcrobot, DCMotorDrive, Supervisor, Sensors): build, staleness, host support.
+"""The five FMUs (BicycleAcrobot, DCMotorDrive, Supervisor, Sensors, TorqueActuator): build, staleness, host support.
 
 ``build_all(out_dir)``, ``is_stale(out_dir)``, ``host_env_lines()``, ``Fmu`` (the fmpy wrapper of the
 master, the tests and the tools) and its ``FmuError``, ``FMU_NAMES`` and ``DEFAULT_OUT``;

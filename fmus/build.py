@@ -1,4 +1,5 @@
-"""Build BicycleAcrobot.fmu, DCMotorDrive.fmu, Supervisor.fmu and Sensors.fmu (``python -m fmus.build [--out DIR]``)."""
+"""Build BicycleAcrobot.fmu, DCMotorDrive.fmu, Supervisor.fmu, Sensors.fmu and TorqueActuator.fmu
+(``python -m fmus.build [--out DIR]``)."""
 
 from __future__ import annotations
 
@@ -33,7 +34,7 @@ def _default_out() -> Path:
 
 
 DEFAULT_OUT = _default_out()
-FMU_NAMES = ("BicycleAcrobot", "DCMotorDrive", "Supervisor", "Sensors")
+FMU_NAMES = ("BicycleAcrobot", "DCMotorDrive", "Supervisor", "Sensors", "TorqueActuator")
 BUILD_INFO = "resources/acrobike_build.json"
 _SOURCE_DIRS = ("plant", "motor", "controller", "fmus")
 _PROJECT_PACKAGES = ("plant", "motor", "controller")
@@ -200,7 +201,7 @@ def _build_one(spec, out_dir: Path, work: Path, digest: str, library: bytes) -> 
 
 
 def build_all(out_dir: Path = DEFAULT_OUT) -> dict[str, Path]:
-    """Build the four FMUs into out_dir; returns {model name: path}. Byte-identical on rebuild."""
+    """Build the five FMUs into out_dir; returns {model name: path}. Byte-identical on rebuild."""
     from .variables import all_specs
 
     out_dir = Path(out_dir)
@@ -222,7 +223,7 @@ def build_all(out_dir: Path = DEFAULT_OUT) -> dict[str, Path]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m fmus.build [--out DIR] [--if-stale]``: build the four FMUs; exit code 0."""
+    """``python -m fmus.build [--out DIR] [--if-stale]``: build the five FMUs; exit code 0."""
     parser = argparse.ArgumentParser(prog="python -m fmus.build", description=__doc__)
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"output directory (default {DEFAULT_OUT})")
     parser.add_argument("--if-stale", action="store_true", help="build only if missing or out of date")

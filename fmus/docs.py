@@ -44,6 +44,7 @@ STANDALONE = {
     "DCMotorDrive": (("tau", "i_a", "v_a"), (0.0, 5e-4, 1e-3, 1.5e-3, 2e-3, 3e-3, 5e-3, 1e-2)),
     "Sensors": (("theta_b_m", "theta_p_m", "omega_b_m", "omega_p_m"), (0.0, 1e-3, 2e-3, 5e-3, 0.01, 0.05, 0.1)),
     "Supervisor": (("tau_ref", "mode"), (0.0, 1e-3, 0.1)),
+    "TorqueActuator": (("tau", "tau_lag"), (0.0, 1e-4, 1e-3, 2e-3, 5e-3, 1e-2)),
 }
 
 
@@ -97,10 +98,21 @@ def _sensors_alone(start, h, n):
             sensors.do_step(k * h, h, x)
 
 
+def _actuator_alone(start, h, n):
+    from motor.actuator import TorqueActuator
+    from motor.actuator import from_fmu_values as actuator_from_fmu_values
+
+    actuator = TorqueActuator(actuator_from_fmu_values(start))
+    for k in range(n + 1):
+        yield actuator
+        if k < n:
+            actuator.step(k * h, h, start["tau_ref"])
+
+
 #: FMU name -> generator of the object the FMU wraps, after each of n steps of h from the start values
 #: (the object its outputs are read from, by their ``read``).
 _ALONE = {"BicycleAcrobot": _plant_alone, "DCMotorDrive": _drive_alone, "Supervisor": _supervisor_alone,
-          "Sensors": _sensors_alone}
+          "Sensors": _sensors_alone, "TorqueActuator": _actuator_alone}
 
 
 def standalone_objects(spec):

@@ -1,6 +1,6 @@
 """Compile the FMUs' export library (fmus/csrc/fmi2_slave.c) with the system C compiler.
 
-One shared object serves all four FMUs: it finds its model identifier from its own file
+One shared object serves all five FMUs: it finds its model identifier from its own file
 name (``binaries/linux64/<modelIdentifier>.so``) and the slave script from
 ``resources/slavemodule.txt``. It is compiled against the running Python's headers and
 fmpy's copy of the FMI 2.0 headers, and is not linked against libpython: the Python symbols

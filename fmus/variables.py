@@ -1,4 +1,4 @@
-"""The variables of the four FMUs, generated from the params classes' field metadata.
+"""The variables of the five FMUs, generated from the params classes' field metadata.
 
 Each FMU is described by an ``FmuSpec``: its variables (name, type, causality, variability,
 start, unit, description, min/max for every parameter, and for every output where the slave reads
@@ -34,6 +34,7 @@ from controller import (
 )
 from controller.fmu_values import GAINS
 from motor import CONTROL_MODES, DCMotorDrive, MotorParams
+from motor.actuator import ActuatorParams
 from motor.fmu_values import NOT_EXPOSED as MOTOR_NOT_EXPOSED
 from plant import LIMIT_MODELS, BicyclePlant, PlantParams
 from plant.fmu_values import PUSH
@@ -63,6 +64,9 @@ STANDALONE_STATE = {"theta_b": math.radians(0.5), "theta_p": math.radians(1.0), 
 STANDALONE_SENSORS = {"pot_resolution": math.radians(340.0 / 4096), "pot_noise": math.radians(0.02),
                       "imu_noise": math.radians(0.05), "imu_drift": math.radians(0.01),
                       "rate_estimator": "difference", "filter_time": 5e-3, "seed": 1}
+#: The TorqueActuator FMU's start values where they differ from ActuatorParams' (τ = τ_ref): so that the FMU
+#: run alone shows a response, a 5 ms lag and 0.2 N m of noise drawn every 1 ms (our choice).
+STANDALONE_ACTUATOR = {"T_tau": 5e-3, "sigma_tau": 0.2, "seed": 1}
 #: Bounds of the Supervisor's K_1..K_4 and K_pfl_1..K_pfl_4.
 GAIN_BOUNDS = (-1e9, 1e9)
 
@@ -334,16 +338,41 @@ def sensors_spec() -> FmuSpec:
             s.add(name, "Integer", "parameter", "fixed", RATE_ESTIMATORS[default], None,
                   f"rates: {_options(RATE_ESTIMATORS)} ({source})",
                   (min(RATE_ESTIMATORS.values()), max(RATE_ESTIMATORS.values())))
-        elif name in ("delay", "seed"):
-            s.add(name, "Integer", "parameter", "fixed", default, None, _param_text(description, source), (lo, hi))
         else:
-            s.add(name, "Real", "parameter", "fixed", default, fmi_unit(unit), _param_text(description, source),
-                  (lo, hi))
+            _number(s, name, default, unit, _param_text(description, source), (lo, hi), name in ("delay", "seed"))
+    s.output_dependencies = {n: [] for n in s.names("output")}
+    s.initial_dependencies = {n: [] for n in s.names("output")}
+    return s
+
+
+def _number(s: FmuSpec, name: str, start, unit: str, description: str, bounds, integer: bool) -> None:
+    """Add a fixed numeric parameter: an Integer (no unit) or a Real in ``unit`` (field metadata's)."""
+    if integer:
+        s.add(name, "Integer", "parameter", "fixed", start, None, description, bounds)
+    else:
+        s.add(name, "Real", "parameter", "fixed", start, fmi_unit(unit), description, bounds)
+
+
+def actuator_spec() -> FmuSpec:
+    """TorqueActuator.fmu: ActuatorParams' fields (start values ``STANDALONE_ACTUATOR``'s where given)."""
+    defaults = ActuatorParams().with_(**STANDALONE_ACTUATOR)
+    s = FmuSpec("TorqueActuator", "First-order torque response and torque noise of the ideal actuator, "
+                "motor.actuator.TorqueActuator", ("plant", "motor", "controller"), "actuator_model",
+                default_experiment=dict(startTime=0.0, stopTime=0.01, stepSize=1e-4))
+    s.add("tau_ref", "Real", "input", "continuous", STANDALONE_TAU_REF, "N.m",
+          "torque reference at the pendulum, held over the step (start: a 5 N m step)")
+    s.add("tau", "Real", "output", "continuous", None, "N.m",
+          "torque on the pendulum joint, held over the step: the lag's value at the step's end plus the "
+          "noise draw of the last instant n*noise_period before it, after the step")
+    s.add("tau_lag", "Real", "output", "continuous", None, "N.m",
+          "the lag's value at the step's end: tau without the noise, after the step", read=("lag",))
+    for name, _, unit, description, source, lo, hi in ActuatorParams.field_info():
+        _number(s, name, getattr(defaults, name), unit, _param_text(description, source), (lo, hi), name == "seed")
     s.output_dependencies = {n: [] for n in s.names("output")}
     s.initial_dependencies = {n: [] for n in s.names("output")}
     return s
 
 
 def all_specs() -> dict[str, FmuSpec]:
-    """The four FmuSpecs by FMU name."""
-    return {s.name: s for s in (plant_spec(), motor_spec(), supervisor_spec(), sensors_spec())}
+    """The five FmuSpecs by FMU name."""
+    return {s.name: s for s in (plant_spec(), motor_spec(), supervisor_spec(), sensors_spec(), actuator_spec())}

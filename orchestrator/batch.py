@@ -1,11 +1,11 @@
 """The batch engine: many direct simulations in one loop of kernels, evaluated as they run.
 
-Each trajectory is ``run_one``: sensors → controller → drive → plant on the base step, each block at its
-own step, the disturbance pulse on the bicycle joint, over the models' kernels (plant.kernels,
-motor.kernels, controller.laws, the sensors', the learned throw's and the tracker's), which are the
-scalar classes' own arithmetic. ``simulate_direct`` runs its one trajectory here too. Set-up
-(parameters, LQR designs, rates, the start) is the classes': ``direct.build`` makes the blocks and
-their constants are packed, one record per trajectory.
+Each trajectory is ``run_one``: sensors → controller → drive or torque actuator → plant on the base step,
+each block at its own step, the disturbance pulse on the bicycle joint, over the models' kernels
+(plant.kernels, motor.kernels, controller.laws, the sensors', the torque actuator's, the learned throw's
+and the tracker's), which are the scalar classes' own arithmetic. ``simulate_direct`` runs its one
+trajectory here too. Set-up (parameters, LQR designs, rates, the start) is the classes': ``direct.build``
+makes the blocks and their constants are packed, one record per trajectory.
 
 The engine evaluates each run as ``sweeps.evaluate`` does, without keeping its trace; traces are
 kept on request (``traces=True``). It runs on one core: Dask spreads the batches
@@ -26,6 +26,7 @@ from controller import sensors as sk
 from controller.sampling import sample_range
 from controller.supervisor import strategy_law
 from controller.tracking import PLAN_COLUMNS
+from motor import actuator as ak
 from motor import kernels as mk
 from plant import kernels as pk
 from plant.kernel import kernel
@@ -44,9 +45,9 @@ STATUS_TEXT = {pk.OK: "ran to the end", pk.EVENTS: f"more than {pk.MAX_EVENTS_PE
 RESULT_FIELDS = balance.FIELDS
 N_RESULTS = len(RESULT_FIELDS)
 #: per trajectory, integers: limit model, steps, block ratios, RK4 sub-steps, drive on/off, start on a limit,
-#: sensors on/off and their ratio, the plan (its index in ``Batch.plans`` and its rows)
+#: sensors on/off and their ratio, the plan (its index in ``Batch.plans`` and its rows), the torque actuator on/off
 (LM, N_STEPS, N_PLANT, N_MOTOR, N_CTRL, N_OUT, N_SUB, HAS_DRIVE, AT_B, AT_P, HAS_SENSORS, N_SENS, PLAN,
- PLAN_ROWS) = range(14)
+ PLAN_ROWS, HAS_ACTUATOR) = range(15)
 #: per trajectory, reals: base step, RK4 sub-step, controller step, pulse, start state
 (H, DT_SUB, H_CTRL, D_MAG, D_START, D_DUR, X0) = range(7)
 RAD_TO_DEG = 180.0 / math.pi
@@ -63,13 +64,14 @@ class Batch:
     def __init__(self, setups: list[Setup]):
         n = len(setups)
         self.n = n
-        self.ints = np.zeros((n, PLAN_ROWS + 1), dtype=np.int64)
+        self.ints = np.zeros((n, HAS_ACTUATOR + 1), dtype=np.int64)
         self.reals = np.zeros((n, X0 + 4))
         self.plant = np.zeros(n, record_dtype(pk.PlantConstants))
         self.controller = np.zeros(n, record_dtype(laws.ControllerConstants))
         self.drive = np.zeros(n, record_dtype(mk.DriveConstants))
         self.drive_state = np.zeros((n, 7))
         self.sensors = np.zeros(n, record_dtype(sk.SensorConstants))
+        self.actuator = np.zeros(n, record_dtype(ak.ActuatorConstants))
         self._plans: dict[int, tuple[int, np.ndarray]] = {}
         for i, setup in enumerate(setups):
             self._pack(i, setup)
@@ -99,6 +101,9 @@ class Batch:
             self.drive_state[i] = b.drive.step_state()
         if b.sensors is not None:
             self.sensors[i] = b.sensors.constants
+        if b.actuator is not None:
+            self.ints[i, HAS_ACTUATOR] = 1
+            self.actuator[i] = b.actuator.step_constants(b.n_motor * b.h)
 
     def row(self, i: int) -> tuple:
         """The arguments of ``run_one`` for trajectory i as Python numbers and named tuples (the uncompiled
@@ -106,7 +111,8 @@ class Batch:
         return (tuple(self.ints[i].tolist()), tuple(self.reals[i].tolist()),
                 pk.PlantConstants(*self.plant[i].tolist()), laws.ControllerConstants(*self.controller[i].tolist()),
                 mk.DriveConstants(*self.drive[i].tolist()), tuple(self.drive_state[i].tolist()),
-                sk.SensorConstants(*self.sensors[i].tolist()), self.plan(i))
+                sk.SensorConstants(*self.sensors[i].tolist()), ak.ActuatorConstants(*self.actuator[i].tolist()),
+                self.plan(i))
 
     def plan(self, i: int) -> np.ndarray:
         """Trajectory i's plan (no rows for a strategy without one)."""
@@ -124,13 +130,14 @@ def _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a, see
 
 
 @kernel
-def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep, written):
-    """One trajectory: sensors → controller → drive → plant on the base step, each block at its own step (the
-    order of direct.run_blocks and of the master). Writes its evaluation into ``result``, its rows into
+def run_one(I, X, P, C, D, ds, S, A, plan, criterion, result, trace, keep, written):
+    """One trajectory: sensors → controller → drive or torque actuator → plant on the base step, each block at its
+    own step (the order of direct.run_blocks and of the master). Writes its evaluation into ``result``, its rows into
     ``trace`` (with ``keep``) and their count into ``written[0]`` as it goes; returns the status."""
     lm, n_steps, n_plant, n_motor, n_ctrl, n_out, n_sub = I[LM], I[N_STEPS], I[N_PLANT], I[N_MOTOR], I[N_CTRL], \
         I[N_OUT], I[N_SUB]
     has_drive, has_sensors, n_sens = I[HAS_DRIVE] != 0, I[HAS_SENSORS] != 0, I[N_SENS]
+    has_actuator, lag = I[HAS_ACTUATOR] != 0, 0.0
     at_b, at_p = I[AT_B], I[AT_P]
     h, dt, h_ctrl = X[H], X[DT_SUB], X[H_CTRL]
     x = (X[X0], X[X0 + 1], X[X0 + 2], X[X0 + 3])
@@ -177,7 +184,10 @@ def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep, written)
                     break
                 if n_end > n_first:
                     x_sampled, steady_control = x, engaged == engaged_before
-            if not has_drive:
+            if has_actuator:
+                if k % n_motor == 0:
+                    lag, tau = ak.respond(A, lag, tau_ref, t, n_motor * h)
+            elif not has_drive:
                 tau = tau_ref
             elif k % n_motor == 0:
                 drive = mk.step(D, drive, tau_ref, x[3])
@@ -199,7 +209,8 @@ def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep, written)
             status, x, at_b, at_p = pk.step(P, lm, x, at_b, at_p, n_sub, dt, tau, tau_d)
             if status != pk.OK:
                 break
-            if (not has_drive and not has_sensors and not memory.size and steady_control and t >= pulse_end
+            if (not has_drive and not has_sensors and not has_actuator and not memory.size and steady_control
+                    and t >= pulse_end
                     and x == x_before
                     and x == x_sampled and (at_b, at_p) == at_before):
                 # a fixed point: the links rest (on their limits) under a torque that the same state gives
@@ -226,12 +237,12 @@ def run_one(I, X, P, C, D, ds, S, plan, criterion, result, trace, keep, written)
 
 
 @kernel
-def run_all(ints, reals, plant, controller, drive, drive_state, sensors, plans, criterion, results, status, rows,
-            traces, keep):
+def run_all(ints, reals, plant, controller, drive, drive_state, sensors, actuator, plans, criterion, results, status,
+            rows, traces, keep):
     """``run_one`` for every trajectory, on the packed arrays (the compiled engine's entry)."""
     for i in range(ints.shape[0]):
         status[i] = run_one(ints[i], reals[i], plant[i], controller[i], drive[i], drive_state[i], sensors[i],
-                            plans[ints[i, PLAN], :ints[i, PLAN_ROWS]], criterion, results[i],
+                            actuator[i], plans[ints[i, PLAN], :ints[i, PLAN_ROWS]], criterion, results[i],
                             traces[i if keep else 0], keep, rows[i:i + 1])
 
 
@@ -276,8 +287,8 @@ def simulate_batch(setups: list[Setup], traces: bool = False, compiled: bool | N
     if compiled:
         if n:
             engine.compiled(run_all)(batch.ints, batch.reals, batch.plant, batch.controller, batch.drive,
-                                     batch.drive_state, batch.sensors, batch.plans, CRITERION, results, status,
-                                     rows, kept, traces)
+                                     batch.drive_state, batch.sensors, batch.actuator, batch.plans, CRITERION, results,
+                                     status, rows, kept, traces)
     else:
         for i in range(n):
             trace = kept[i if traces else 0]

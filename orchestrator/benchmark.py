@@ -16,7 +16,12 @@ noise keeps a balancing controller from it. The categories:
 - ``pushes``: a push of 2 to 30 N m on the bicycle for 0.1 s, either way, starting between 1 s and 4 s,
   from rest upright (the balance must hold it or the swing-up win it back);
 - ``bicycle drive``: the 46 starts through the bicycle's own drive (72:1, 24 V, 14.7 A, Table 2.2);
-- ``swingup_motor drive``: the 46 starts through ``swingup_motor``'s drive (24:1, 48 V).
+- ``swingup_motor drive``: the 46 starts through ``swingup_motor``'s drive (24:1, 48 V);
+- ``torque noise``: the torque actuator (system ``ideal_actuator``, motor.actuator) adds a Gaussian torque noise
+  of standard deviation σ drawn uniformly within ``TORQUE_NOISE_N_M``, a new draw every 1 ms (the controller's
+  sample period) and a noise seed per run;
+- ``torque response``: the torque follows τ_ref through a first-order lag of time constant T drawn uniformly
+  within ``TORQUE_LAG_S``.
 
 Each drawn category has ``DRAWS`` runs, each from one of the 46 starts drawn with it (seed ``SEED``): a
 score's standard error is at most √(0.25/100) = 5 %. Built-in strategies run on the batch engine, a user's
@@ -34,6 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .parameters import did_you_mean
 from .scenario import Scenario, load_scenario
 from .sweeps import run_points
 
@@ -48,6 +54,11 @@ BASE = "swingup"
 #: The pushes' range [N m], for 0.1 s: the LQR holds up to about 4 N m, the PFL-LQR 6 N m; beyond, a controller
 #: must win the pendulum back from the stops.
 PUSH_N_M = (2.0, 30.0)
+#: The torque noise's standard deviation [N m], drawn every ``TORQUE_NOISE_PERIOD`` [s], and the torque
+#: response's time constant [s] (the actuator's categories).
+TORQUE_NOISE_N_M = (0.5, 5.0)
+TORQUE_NOISE_PERIOD = 1e-3
+TORQUE_LAG_S = (1e-3, 20e-3)
 #: The plant parameters the model categories perturb.
 MODEL_FIELDS = ("m_b", "m_p", "r_b", "r_p", "l")
 #: The 46 rest starts (θb0, θp0) [deg].
@@ -65,7 +76,9 @@ BUILT_IN = {
     "learned_throw": ("controller.strategy=6",),
 }
 CATEGORIES = ("nominal", "model ±10 %", "model ±20 %", "sensors", "delay", "pushes", "bicycle drive",
-              "swingup_motor drive")
+              "swingup_motor drive", "torque noise", "torque response")
+#: The torque actuator without lag or noise (motor.ActuatorParams' defaults); the cases set their own.
+IDEAL_ACTUATOR = {"T_tau": 0.0, "sigma_tau": 0.0, "noise_period": TORQUE_NOISE_PERIOD, "seed": 0}
 
 
 @dataclass
@@ -99,6 +112,19 @@ def _motor_changes(to: Scenario, base: Scenario) -> tuple[str, ...]:
     return tuple(f"motor.{name}={value!r}" for name, value in target.items() if current.get(name) != value)
 
 
+def with_actuator(name: str, stop_time: float) -> Scenario:
+    """Scenario ``name`` (an ideal-actuator one) with the torque actuator between controller and plant
+    (system ``ideal_actuator``, ``IDEAL_ACTUATOR``: no lag, no noise) and the stop time ``stop_time`` [s]."""
+    from .scenario import from_dict, scenario_data
+
+    data = scenario_data(name)
+    if data.get("system", "ideal") != "ideal":
+        raise ValueError(f"scenario {name}: the torque actuator takes the place of the ideal actuator; "
+                         f"system {data['system']!r} has none")
+    data["system"], data["actuator"], data["stop_time"] = "ideal_actuator", dict(IDEAL_ACTUATOR), stop_time
+    return from_dict(name, data)
+
+
 def cases(base: str = BASE) -> list[Case]:
     """The benchmark's cases, in ``CATEGORIES`` order: the same every time (seed ``SEED``)."""
     from .sensors_study import IDEAL, scenario_sensor_settings, with_sensors
@@ -118,6 +144,7 @@ def cases(base: str = BASE) -> list[Case]:
     every = [_start(*s) for s in STARTS]
     bicycle_drive = _motor_changes(load_scenario("default"), motor)   # Table 2.2's drive on swingup_motor
     fixed = scenario.with_controller_model("nominal")   # one controller, designed for Table 2.1's plant
+    actuated = with_actuator(base, STOP_TIME)
     return [
         Case("nominal", scenario, every),
         Case("model ±10 %", fixed, _model_points(scenario, 0.10, rng)),
@@ -129,11 +156,19 @@ def cases(base: str = BASE) -> list[Case]:
         Case("pushes", scenario, pushes),
         Case("bicycle drive", motor, [(*start, *bicycle_drive) for start in every]),
         Case("swingup_motor drive", motor, every),
+        # drawn after the other categories, so that theirs are as they were
+        Case("torque noise", actuated, [(*start, f"actuator.sigma_tau={float(s)!r}", f"actuator.seed={i + 1}")
+                                        for i, (start, s) in enumerate(zip(_drawn_starts(rng),
+                                                                           rng.uniform(*TORQUE_NOISE_N_M, DRAWS),
+                                                                           strict=True))]),
+        Case("torque response", actuated, [(*start, f"actuator.T_tau={float(T)!r}")
+                                           for start, T in zip(_drawn_starts(rng), rng.uniform(*TORQUE_LAG_S, DRAWS),
+                                                               strict=True)]),
     ]
 
 
 def score(controller, client=None, scheduler: str | None = None, workers: int | None = None,
-          progress: bool | None = None, limit: int | None = None) -> dict:
+          progress: bool | None = None, limit: int | None = None, categories=None) -> dict:
     """Run every case with ``controller`` and score each category.
 
     Parameters
@@ -150,6 +185,8 @@ def score(controller, client=None, scheduler: str | None = None, workers: int | 
         A bar on stderr per category (default: on a terminal).
     limit : int, optional
         Only the first ``limit`` runs of each category: a quick look, not the benchmark's score.
+    categories : sequence of str, optional
+        Only these of ``CATEGORIES`` (ValueError for another name): a part, not the benchmark's score.
 
     Returns
     -------
@@ -164,10 +201,16 @@ def score(controller, client=None, scheduler: str | None = None, workers: int | 
     if isinstance(controller, str) and built_in is None and not is_fmu(controller) and ":" not in controller:
         raise ValueError(f"unknown controller {controller!r}: a built-in strategy ({', '.join(BUILT_IN)}), "
                          "FILE.fmu or FILE.py:Class")
+    for name in categories or ():
+        if name not in CATEGORIES:
+            raise ValueError(f"unknown category {name!r}{did_you_mean(name, CATEGORIES)}; "
+                             f"known: {', '.join(CATEGORIES)}")
     result = {"controller": str(controller), "draws": DRAWS, "seed": SEED, "stop_time": STOP_TIME,
               "limit": limit, "categories": {}}
     with Cluster(scheduler, workers) if client is None else contextlib.nullcontext(client) as client:
         for case in cases():
+            if categories and case.category not in categories:
+                continue
             points = case.points[:limit] if limit else case.points
             if built_in is not None:
                 points = [(*built_in, *p) for p in points]

@@ -460,7 +460,8 @@ def _cmd_benchmark(args) -> int:
         raise UsageError(f"--workers must be at least 1, got {args.workers}")
     if args.limit is not None and args.limit < 1:
         raise UsageError(f"--limit must be at least 1, got {args.limit}")
-    result = benchmark.score(args.controller, scheduler=args.scheduler, workers=args.workers, limit=args.limit)
+    result = benchmark.score(args.controller, scheduler=args.scheduler, workers=args.workers, limit=args.limit,
+                             categories=args.category)
     print(benchmark.table(result))
     json_path, png = benchmark.write(result, Path(args.out))
     print(f"mean score {benchmark.overall(result):.0%}; results: {json_path}, {png}")
@@ -678,6 +679,8 @@ def _add_controller_commands(sub) -> None:
     p.add_argument("--workers", type=int, help="processes of the local cluster (default: one per core)")
     p.add_argument("--limit", type=int, metavar="N", help="only the first N runs of each category: a quick look, "
                                                           "not the benchmark's score")
+    p.add_argument("--category", action="append", metavar="NAME",
+                   help="only this category (repeatable; 'torque noise', …): a part, not the benchmark's score")
     p.set_defaults(func=_cmd_benchmark)
     p = sub.add_parser("export-controller", help="wrap a Python controller (FILE.py:Class) into an FMI 2.0 "
                                                  "co-simulation FMU (pythonfmu)",

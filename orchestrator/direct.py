@@ -1,7 +1,7 @@
 """Direct simulation: plant, motor drive and controller composed in-process (no FMI).
 
 It steps the blocks in the signal-flow order the co-simulation master uses (Gauss-Seidel:
-sensors → controller → motor → plant) on a common base step, each block at its own communication
+sensors → controller → motor or actuator → plant) on a common base step, each block at its own communication
 step, so it is the reference the FMUs and the master are held to. ``simulate_direct`` runs the batch
 engine's loop over the models' kernels (orchestrator.batch); ``run_blocks`` steps the blocks as
 objects in the same order (a controller that is not a kernel, the sweeps' scalar engine).
@@ -19,6 +19,7 @@ import numpy as np
 
 from controller import ControllerParams, SensorParams, Sensors, Supervisor
 from motor import DCMotorDrive, MotorParams
+from motor.actuator import ActuatorParams, TorqueActuator
 from plant import BicyclePlant, PlantParams, Pulse
 from plant.tolerances import RATIO_TOL
 
@@ -139,6 +140,7 @@ class Setup:
     controller_model: PlantParams | None = None  # the controller's model of the plant; None: exact
     motor: MotorParams | None = None  # None: ideal actuator, τ = τ_ref
     sensors: SensorParams | None = None  # None: the controller sees the plant's state
+    actuator: ActuatorParams | None = None  # without a drive: the torque's lag and noise; None: τ = τ_ref
     x0: tuple = (0.0, 0.0, 0.0, 0.0)
     disturbance: Pulse = field(default_factory=Pulse)
     rates: Rates = field(default_factory=Rates)
@@ -161,6 +163,7 @@ class Blocks:
     n_steps: int
     sensors: Sensors | None = None
     n_sens: int = 1
+    actuator: TorqueActuator | None = None  # at the drive's step n_motor
 
 
 def build(setup: Setup) -> Blocks:
@@ -178,6 +181,9 @@ def build(setup: Setup) -> Blocks:
     ctrl = Supervisor(setup.controller, setup.controller_model or setup.plant)
     drive = DCMotorDrive(setup.motor) if setup.motor is not None else None
     sensors = Sensors(setup.sensors) if setup.sensors is not None else None
+    if setup.actuator is not None and drive is not None:
+        raise ValueError("a system has a motor drive or a torque actuator, not both")
+    actuator = TorqueActuator(setup.actuator) if setup.actuator is not None else None
     # steps the blocks would refuse in the loop are refused here, before it
     plant.substeps(n_plant * rates.base)
     check_push(setup.disturbance, n_plant * rates.base)
@@ -187,7 +193,8 @@ def build(setup: Setup) -> Blocks:
     n_sens = rates.ratio("sensors") if sensors is not None else 1
     if sensors is not None:
         sensors.check_step(n_sens * rates.base)
-    return Blocks(plant, ctrl, drive, rates.base, n_plant, n_motor, n_ctrl, n_out, n_steps, sensors, n_sens)
+    return Blocks(plant, ctrl, drive, rates.base, n_plant, n_motor, n_ctrl, n_out, n_steps, sensors, n_sens,
+                  actuator)
 
 
 def check_push(pulse: Pulse, h_plant: float) -> None:
@@ -274,7 +281,7 @@ def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> 
     h, n_plant, n_motor, n_ctrl, n_out, n_steps = (blocks.h, blocks.n_plant, blocks.n_motor, blocks.n_ctrl,
                                                    blocks.n_out, blocks.n_steps)
     h_plant, h_motor, h_ctrl = n_plant * h, n_motor * h, n_ctrl * h
-    sensors, n_sens = blocks.sensors, blocks.n_sens
+    sensors, n_sens, actuator = blocks.sensors, blocks.n_sens, blocks.actuator
     seen = plant.x  # what the controller sees: the state, or the sensors' outputs
     drive_values = getattr(ctrl, "drive_values", None)
 
@@ -293,7 +300,10 @@ def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> 
                 seen = sensors.do_step(t, n_sens * h, x)
             if k % n_ctrl == 0:
                 tau_ref = ctrl.do_step(t, h_ctrl, seen)
-            if drive is None:
+            if actuator is not None:
+                if k % n_motor == 0:
+                    tau = actuator.step(t, h_motor, tau_ref)
+            elif drive is None:
                 tau = tau_ref
             elif k % n_motor == 0:
                 drive.step(h_motor, tau_ref, x[3])

@@ -1,6 +1,6 @@
 """The parameters of the blocks under their FMU variable names, checked and converted.
 
-Each instance of a system (``plant``, ``motor``, ``controller``, ``sensors``) has the parameters of its
+Each instance of a system (``plant``, ``motor``, ``controller``, ``sensors``, ``actuator``) has the parameters of its
 FMU, declared once in ``fmus.variables`` (type, unit, start, bounds, description, from the
 parameter classes' metadata). The same names drive the direct simulation, so a scenario
 means the same thing on both paths. Options that the Python classes hold as names are
@@ -26,13 +26,16 @@ from controller.fmu_values import from_fmu_values as controller_values
 from controller.fmu_values import sensor_params_from_fmu_values as sensor_values
 from controller.sensors import RATE_ESTIMATORS
 from motor import MotorParams
+from motor.actuator import ActuatorParams
+from motor.actuator import from_fmu_values as actuator_values
 from motor.fmu_values import from_fmu_values as motor_values
 from motor.params import CONTROL_MODES
 from plant import LIMIT_MODELS, PlantParams
 from plant.fmu_values import PUSH
 from plant.fmu_values import from_fmu_values as plant_values
 
-INSTANCE_FMUS = {"plant": "BicycleAcrobot", "motor": "DCMotorDrive", "controller": "Supervisor", "sensors": "Sensors"}
+INSTANCE_FMUS = {"plant": "BicycleAcrobot", "motor": "DCMotorDrive", "controller": "Supervisor", "sensors": "Sensors",
+                 "actuator": "TorqueActuator"}
 #: the plant FMU's push parameters -> Pulse fields; a scenario sets them in its [disturbance]
 DISTURBANCE_NAMES = PUSH
 #: (instance, name) -> {option name: Integer code} of the parameters that a scenario may give by name
@@ -230,3 +233,8 @@ def controller_from(values: dict[str, Any]) -> tuple[ControllerParams, PlantPara
 def sensors_from(values: dict[str, Any]) -> SensorParams:
     """SensorParams from sensors parameters (``controller.fmu_values``, the FMU's own mapping)."""
     return sensor_values(complete("sensors", values))
+
+
+def actuator_from(values: dict[str, Any]) -> ActuatorParams:
+    """ActuatorParams from actuator parameters (``motor.fmu_values``, the FMU's own mapping)."""
+    return actuator_values(complete("actuator", values))

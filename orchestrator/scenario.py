@@ -4,8 +4,9 @@ A file holds ``title``, ``source`` (thesis section) and ``base``: the scenario i
 name or a ``.toml`` path beside the file; without ``base`` a file is based on ``default``, the root,
 which lists every parameter. The other keys update the base's, key by key: ``system`` (``ideal``:
 controller → plant; ``motor``: controller → motor drive → plant; ``*_sensors``: the sensors between
-plant and controller), ``stop_time`` [s], ``[rates]`` (each block's communication step and the output
-interval, s), ``[plant]``, ``[motor]``, ``[controller]``, ``[sensors]`` (FMU parameter names, SI, or
+plant and controller; ``ideal_actuator``: controller → torque actuator → plant, the actuator at the
+drive's step ``rates.motor``), ``stop_time`` [s], ``[rates]`` (each block's communication step and the output
+interval, s), ``[plant]``, ``[motor]``, ``[controller]``, ``[sensors]``, ``[actuator]`` (FMU parameter names, SI, or
 ``*_deg`` for angles; options by name or code) and ``[disturbance]`` (``magnitude`` N m, ``start`` s,
 ``duration`` s). A file may have only its system's blocks; a base's blocks that the system lacks are
 left out. ``title``, ``source`` and ``[regression]`` are the file's own: the band around the reference
@@ -31,6 +32,7 @@ from .direct import Rates, Setup, base_steps, check_push
 from .numbers import NUMBERS, OUTCOMES, THESIS_OUTCOMES
 from .parameters import (
     DISTURBANCE_NAMES,
+    actuator_from,
     controller_from,
     did_you_mean,
     motor_from,
@@ -68,7 +70,8 @@ def parse_value(raw: str, text: str) -> Any:
 
 SYSTEMS = {"ideal": ("controller", "plant"), "motor": ("controller", "motor", "plant"),
            "ideal_sensors": ("sensors", "controller", "plant"),
-           "motor_sensors": ("sensors", "controller", "motor", "plant")}
+           "motor_sensors": ("sensors", "controller", "motor", "plant"),
+           "ideal_actuator": ("controller", "actuator", "plant")}
 GAIN_NAMES = {gain: gain_names(gain) for gain in GAINS}
 #: How the controller's model of the plant is chosen when the plant changes (``with_controller_model``).
 CONTROLLER_MODELS = ("exact", "nominal")
@@ -215,9 +218,10 @@ class Scenario:
         controller, model = controller_from(self.fmu_parameters("controller"))
         motor = motor_from(self.params["motor"]) if "motor" in self.instances else None
         sensors = sensors_from(self.params["sensors"]) if "sensors" in self.instances else None
+        actuator = actuator_from(self.params["actuator"]) if "actuator" in self.instances else None
         return Setup(plant=plant, limit_model=limit_model, controller=controller, controller_model=model,
-                     motor=motor, sensors=sensors, x0=x0, disturbance=self.disturbance, rates=self.rates,
-                     stop_time=self.stop_time, max_substep=max_substep)
+                     motor=motor, sensors=sensors, actuator=actuator, x0=x0, disturbance=self.disturbance,
+                     rates=self.rates, stop_time=self.stop_time, max_substep=max_substep)
 
 
 def _with_rate(rates: Rates, name: str, value, text: str) -> Rates:
@@ -293,7 +297,7 @@ ROOT = "default"
 #: A file's own keys, not inherited from its base.
 OWN_KEYS = ("title", "source", "regression")
 #: The sections that hold parameters of a block; a file may have only its system's.
-BLOCKS = ("plant", "motor", "controller", "sensors")
+BLOCKS = ("plant", "motor", "controller", "sensors", "actuator")
 
 
 def scenario_path(name_or_path: str | Path, folder: Path | None = None) -> Path:

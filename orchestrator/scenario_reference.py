@@ -20,7 +20,9 @@ END = "<!-- end generated -->"
 BLOCK_TITLES = {"plant": "[plant]: the bicycle Acrobot (BicycleAcrobot FMU)",
                 "motor": "[motor]: the DC motor drive (DCMotorDrive FMU; systems motor, motor_sensors)",
                 "controller": "[controller]: the supervisor and its laws (Supervisor FMU)",
-                "sensors": "[sensors]: potentiometer, IMU and rate estimator (Sensors FMU; *_sensors systems)"}
+                "sensors": "[sensors]: potentiometer, IMU and rate estimator (Sensors FMU; *_sensors systems)",
+                "actuator": "[actuator]: torque response and noise without a drive (TorqueActuator FMU; system "
+                            "ideal_actuator, at rates.motor)"}
 
 
 def shown(value: Any, unit: str | None) -> str:
@@ -81,7 +83,7 @@ def generated() -> str:
     """The generated part of docs/scenarios.md, markers included."""
     default = load_scenario(ROOT)
     lines = [BEGIN, ""]
-    for instance in ("plant", "motor", "controller", "sensors"):
+    for instance in ("plant", "motor", "controller", "sensors", "actuator"):
         systems = ", ".join(s for s, blocks in SYSTEMS.items() if instance in blocks)
         lines += [f"### {BLOCK_TITLES[instance]}", "", f"In the systems {systems}.", "",
                   *block_rows(instance, default.fmu_parameters(instance) if instance in default.params else {}),

@@ -62,6 +62,10 @@ def _value(kind: str, value) -> str:
     return xml_double(value)
 
 
+#: The rate of a component that has no rate of its own: the torque actuator steps at the drive's step.
+RATE_OF = {"actuator": "motor"}
+
+
 def make_ssp(scenario, fmu_dir: Path, out: Path, controller=None) -> Path:
     """Write the .ssp of a scenario: its system's template, parameters, steps and FMUs.
 
@@ -95,7 +99,7 @@ def make_ssp(scenario, fmu_dir: Path, out: Path, controller=None) -> Path:
         user_values = controller_parameters(scenario.to_setup())
     for comp in root.iterfind(".//ssd:Component", NS):
         name = comp.get("name")
-        comp.find(".//osp:StepSizeHint", NS).set("value", repr(getattr(rates, name)))
+        comp.find(".//osp:StepSizeHint", NS).set("value", repr(getattr(rates, RATE_OF.get(name, name))))
         if controller is not None and name == "controller":
             values = {p: ("Real", user_values[p]) for p in controller.parameters}
         else:

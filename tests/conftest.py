@@ -1,4 +1,4 @@
-"""Session fixtures for the FMU tests: the four FMUs, built once."""
+"""Session fixtures for the FMU tests: the five FMUs, built once."""
 
 from __future__ import annotations
 

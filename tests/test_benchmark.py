@@ -18,7 +18,7 @@ def cases():
 
 def test_the_cases_are_the_documented_counts_and_the_same_every_time(cases):
     assert list(cases) == list(benchmark.CATEGORIES)
-    assert [len(c.points) for c in cases.values()] == [46, 100, 100, 100, 100, 100, 46, 46]
+    assert [len(c.points) for c in cases.values()] == [46, 100, 100, 100, 100, 100, 46, 46, 100, 100]
     again = {c.category: c.points for c in benchmark.cases()}
     assert again == {name: c.points for name, c in cases.items()}
 
@@ -68,6 +68,19 @@ def test_a_quick_look_at_the_learned_throw():
     assert all(c["runs"] == 2 for c in result["categories"].values())
     assert scores["nominal"] == 2 and scores["swingup_motor drive"] == 2 and scores["bicycle drive"] == 0
     assert "nominal" in benchmark.table(result).splitlines()[1]
+
+
+def test_a_part_of_the_benchmark_runs_only_its_categories_and_an_unknown_one_is_one_line():
+    from orchestrator.sweeps import Cluster
+
+    with Cluster(workers=1) as client:
+        result = benchmark.score("lqr", client=client, progress=False, limit=1, categories=["torque response"])
+    assert list(result["categories"]) == ["torque response"] and result["categories"]["torque response"]["runs"] == 1
+    run = subprocess.run([sys.executable, "-m", "orchestrator", "benchmark", "lqr", "--category", "torque nois"],
+                         capture_output=True, text=True)
+    assert run.returncode == 2
+    assert "unknown category 'torque nois'; did you mean `torque noise`?" in run.stderr, run.stderr
+    assert len(run.stderr.strip().splitlines()) == 1
 
 
 def test_an_unknown_controller_is_one_line_and_exit_code_2():

@@ -121,14 +121,15 @@ def test_missing_fmus_are_reported(tmp_path):
 def test_validate_and_host_env(fmu_dir):
     result = acrobike("--fmu-dir", str(fmu_dir), "validate")
     assert result.returncode == 0, result.stderr
-    assert result.stdout.count(": valid") == 4
+    assert result.stdout.count(": valid") == 5
     env = acrobike("host-env")
     lines = env.stdout.splitlines()
     assert env.returncode == 0 and lines[0].startswith("LD_PRELOAD=") and lines[1].startswith("PYTHONPATH=")
 
 
 @pytest.mark.parametrize("instance, fmu", [("plant", "BicycleAcrobot"), ("motor", "DCMotorDrive"),
-                                           ("controller", "Supervisor")])
+                                           ("controller", "Supervisor"), ("sensors", "Sensors"),
+                                           ("actuator", "TorqueActuator")])
 def test_set_addresses_exactly_the_fmu_parameters(instance, fmu, fmu_dir):
     """--set and scenario files accept the FMU's parameter names, no more, no fewer."""
     from fmpy import read_model_description

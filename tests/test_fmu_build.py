@@ -128,7 +128,7 @@ def _checkout_copy(where: Path) -> Path:
 
 @pytest.mark.slow
 def test_fmus_built_in_two_checkouts_elsewhere_are_the_same_bytes(fmu_dir, tmp_path):
-    """`python -m fmus.build` run in two copies of the sources at other paths: the four FMUs are
+    """`python -m fmus.build` run in two copies of the sources at other paths: the five FMUs are
     byte-identical to each other and to this checkout's, GUIDs included."""
     outs = []
     for where in ("one", "two/at/another/depth"):

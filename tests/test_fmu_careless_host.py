@@ -42,6 +42,6 @@ def test_instantiate_free_cycles_do_not_grow_memory(fmu_dir):
     r = _run("memory.py", fmu_dir, CYCLES)
     assert r.returncode == 0, r.stderr[-500:]
     growth = {line.split()[0]: int(line.split()[1]) for line in r.stdout.splitlines()}
-    assert set(growth) == {"BicycleAcrobot", "DCMotorDrive", "Supervisor", "Sensors"}
+    assert set(growth) == {"BicycleAcrobot", "DCMotorDrive", "Supervisor", "Sensors", "TorqueActuator"}
     assert sum(growth.values()) < RSS_LIMIT_KB, growth
     print(f"RSS growth over {CYCLES} cycles [kB]: {growth}")

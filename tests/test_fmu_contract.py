@@ -14,7 +14,7 @@ from fmpy.fmi1 import FMICallException
 from conftest import last_error
 
 ERROR, DISCARD = 3, 2
-H = {"BicycleAcrobot": 1e-3, "DCMotorDrive": 1e-4, "Supervisor": 1e-3, "Sensors": 1e-3}
+H = {"BicycleAcrobot": 1e-3, "DCMotorDrive": 1e-4, "Supervisor": 1e-3, "Sensors": 1e-3, "TorqueActuator": 1e-4}
 MODELS = sorted(H)
 
 
@@ -30,7 +30,8 @@ def _status(call, *args, **kwargs):
 @pytest.mark.parametrize("model", MODELS)
 def test_calls_out_of_sequence_are_errors(load, model):
     f = load(model).init()
-    fixed = {"BicycleAcrobot": "m_p", "DCMotorDrive": "L_a", "Supervisor": "kp", "Sensors": "imu_noise"}[model]
+    fixed = {"BicycleAcrobot": "m_p", "DCMotorDrive": "L_a", "Supervisor": "kp", "Sensors": "imu_noise",
+             "TorqueActuator": "T_tau"}[model]
     assert _status(f.set, **{fixed: 1.0}) == ERROR
     assert f"({fixed}) is a fixed parameter: set it before fmi2ExitInitializationMode" in last_error(f)
     assert _status(f.fmu.setupExperiment, None, 0.0) == ERROR
@@ -265,7 +266,7 @@ def test_a_wrong_guid_is_refused_at_instantiation(fmu_paths, tmp_path):
 
 
 # ----- display units: angles shown in degrees ------------------------------------------------
-@pytest.mark.parametrize("name", ["BicycleAcrobot", "DCMotorDrive", "Supervisor", "Sensors"])
+@pytest.mark.parametrize("name", ["BicycleAcrobot", "DCMotorDrive", "Supervisor", "Sensors"])  # TorqueActuator: none
 def test_angles_and_rates_carry_degrees_as_their_display_unit(fmu_paths, name):
     from fmpy import read_model_description
 

@@ -25,7 +25,7 @@ def _value_references(fmu) -> dict[str, int]:
 def test_docs_fmus_md_has_every_marker_of_the_template_filled():
     """(tests/test_fmu_build.py checks that docs/fmus.md is what fmus.docs.render writes from the template.)"""
     template, doc = TEMPLATE.read_text(encoding="utf-8"), DOC.read_text(encoding="utf-8")
-    assert len(re.findall(r"\{\{ table: ", template)) == 9
+    assert len(re.findall(r"\{\{ table: ", template)) == 11
     assert "{{" not in doc and "}}" not in doc
     assert doc.count("\n| `") > 150  # the variable tables' rows
 

@@ -18,8 +18,8 @@ from conftest import last_error
 DISCARD = 2
 OUTPUTS = {"BicycleAcrobot": ("theta_b", "theta_p", "omega_b", "omega_p", "energy"),
            "DCMotorDrive": ("tau", "i_a", "v_a", "omega_m"), "Supervisor": ("tau_ref",),
-           "Sensors": ("theta_b_m", "theta_p_m", "omega_b_m", "omega_p_m")}
-H = {"BicycleAcrobot": 1e-3, "DCMotorDrive": 1e-4, "Supervisor": 1e-3, "Sensors": 1e-3}
+           "Sensors": ("theta_b_m", "theta_p_m", "omega_b_m", "omega_p_m"), "TorqueActuator": ("tau",)}
+H = {"BicycleAcrobot": 1e-3, "DCMotorDrive": 1e-4, "Supervisor": 1e-3, "Sensors": 1e-3, "TorqueActuator": 1e-4}
 
 
 @pytest.mark.parametrize("model,name,value", [
@@ -27,6 +27,7 @@ H = {"BicycleAcrobot": 1e-3, "DCMotorDrive": 1e-4, "Supervisor": 1e-3, "Sensors"
     ("DCMotorDrive", "tau_ref", math.nan), ("DCMotorDrive", "omega_p", -math.inf),
     ("Supervisor", "theta_p", math.nan), ("Supervisor", "omega_b", math.inf),
     ("Sensors", "theta_b", math.nan), ("Sensors", "omega_p", -math.inf),
+    ("TorqueActuator", "tau_ref", math.nan), ("TorqueActuator", "tau_ref", -math.inf),
 ])
 def test_non_finite_input_is_discarded_and_leaves_the_state(load, model, name, value):
     f = load(model).init({"theta_b0": 0.1} if model == "BicycleAcrobot" else None)
@@ -53,6 +54,8 @@ OUT_OF_BOUNDS = [
     ("Supervisor", "pfl_inertia", 3), ("Supervisor", "r", 1.5), ("Supervisor", "roa_b", 1e-11),
     ("Sensors", "imu_noise", -1e-3), ("Sensors", "sample_period", 0.0),
     ("Sensors", "rate_estimator", len(RATE_ESTIMATORS)), ("Sensors", "delay", -1), ("Sensors", "filter_time", math.nan),
+    ("TorqueActuator", "T_tau", -1e-3), ("TorqueActuator", "sigma_tau", -0.5), ("TorqueActuator", "noise_period", 0.0),
+    ("TorqueActuator", "seed", -1), ("TorqueActuator", "T_tau", math.nan),
 ]
 
 

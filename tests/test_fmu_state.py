@@ -22,6 +22,9 @@ CASES = {
                 lambda f, t: f.set(theta_b=0.3 * math.sin(3 * t), theta_p=2.0 * math.sin(5 * t),
                                    omega_b=0.9 * math.cos(3 * t), omega_p=10 * math.cos(5 * t)),
                 ("theta_b_m", "theta_p_m", "omega_b_m", "omega_p_m"), 2.5e-4),
+    # the lag's state and the held torque, with noise
+    "TorqueActuator": ({"T_tau": 2e-3, "sigma_tau": 1.0, "seed": 3},
+                       lambda f, t: f.set(tau_ref=15.0 * math.sin(30 * t)), ("tau", "tau_lag"), 2.5e-4),
     # the learned throw carries its identification (normal equations) and learning in the state
     "Supervisor/learned_throw": ({"strategy": 6},
                                  lambda f, t: f.set(theta_b=0.5 * math.sin(3 * t), theta_p=1.8 * math.sin(5 * t),

@@ -13,7 +13,7 @@ from fmus.docs import standalone_run
 
 from conftest import host_environment
 
-NAMES = ("BicycleAcrobot", "DCMotorDrive", "Supervisor", "Sensors")
+NAMES = ("BicycleAcrobot", "DCMotorDrive", "Supervisor", "Sensors", "TorqueActuator")
 
 
 def _fmusim(fmusim, fmu, out, *options):

@@ -63,11 +63,11 @@ def test_the_wheel_runs_from_any_directory(installed):
     built = _run(installed, "build-fmus", "--out", str(work / "fmus"))
     assert built.returncode == 0, built.stderr
     assert sorted(p.name for p in (work / "fmus").glob("*.fmu")) == [
-        "BicycleAcrobot.fmu", "DCMotorDrive.fmu", "Sensors.fmu", "Supervisor.fmu"]
+        "BicycleAcrobot.fmu", "DCMotorDrive.fmu", "Sensors.fmu", "Supervisor.fmu", "TorqueActuator.fmu"]
 
     valid = _run(installed, "validate")
     assert valid.returncode == 0, valid.stdout + valid.stderr
-    assert valid.stdout.count(": valid") == 4
+    assert valid.stdout.count(": valid") == 5
 
 
 def test_the_report_is_refused_before_any_run_without_a_source_checkout(installed):

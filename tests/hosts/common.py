@@ -6,7 +6,7 @@ import sys
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
-NAMES = ("BicycleAcrobot", "DCMotorDrive", "Supervisor", "Sensors")
+NAMES = ("BicycleAcrobot", "DCMotorDrive", "Supervisor", "Sensors", "TorqueActuator")
 
 
 def load(fmu_dir, name, instance, unzipdir=None, callbacks=None, logging_on=False):

@@ -29,9 +29,9 @@ for name in NAMES:
     f.enterInitializationMode()
     f.exitInitializationMode()
     real_out = {"BicycleAcrobot": "theta_b", "DCMotorDrive": "tau", "Supervisor": "tau_ref",
-                "Sensors": "theta_b_m"}[name]
+                "Sensors": "theta_b_m", "TorqueActuator": "tau"}[name]
     integer = {"BicycleAcrobot": "at_limit_b", "DCMotorDrive": "control_mode", "Supervisor": "mode",
-               "Sensors": "delay"}[name]
+               "Sensors": "delay", "TorqueActuator": "seed"}[name]
     cases = [
         ("getReal", fn["fmi2GetReal"], vrs(9999), "value reference 9999"),
         ("getReal of an Integer", fn["fmi2GetReal"], vrs(vr[integer]), f"({integer}) is Integer, not Real"),
