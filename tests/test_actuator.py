@@ -33,12 +33,13 @@ def _scenario(stop: float, *assignments: str):
 
 @pytest.mark.parametrize("T", [1e-3, 5e-3, 20e-3])
 def test_the_lag_steps_as_the_exponential_at_the_plant_steps(T):
-    """A unit step of τ_ref, steps of 0.1 ms: the torque over step k is 1 − e^(−(k + 1)h/T) (to 1e-15)."""
+    """A unit step of τ_ref, steps of 0.1 ms: the torque over step k is 1 − e^(−(k + 1)h/T), the response at the
+    step's end (to 1e-14; measured 3e-15 at most)."""
     h = 1e-4
     actuator = TorqueActuator(ActuatorParams(T_tau=T))
     tau = np.array([actuator.step(k * h, h, 1.0) for k in range(2000)])
     exact = 1.0 - np.exp(-(np.arange(2000) + 1) * h / T)
-    assert np.abs(tau - exact).max() < 1e-15 * 2000
+    assert np.abs(tau - exact).max() < 1e-14
 
 
 def test_the_lag_in_the_loop_is_the_exact_discretisation_of_the_recorded_reference():
@@ -194,3 +195,23 @@ def test_the_benchmark_cases_of_the_actuator_are_drawn_after_the_others():
     before = [(c.category, c.points) for c in cases()][:8]
     assert hashlib.sha256(json.dumps(before).encode()).hexdigest() == \
         "3549856de7aee73833471bae94a4d6ce37ca6d7066de686166271bdab3f0be01"
+
+
+def test_a_user_controller_runs_through_the_actuator_on_both_paths(tmp_path):
+    """The user's LQR (tests/user_controller) with lag and noise: as an FMU through the master and TorqueActuator.fmu,
+    and as a Python class in the direct loop, the Supervisor's run with the same actuator to rounding."""
+    from test_external_controller import _build_fmu, _gain, _python_controller
+
+    from orchestrator.benchmark import with_actuator
+    from orchestrator.run import simulate
+
+    scenario = with_actuator("fig4_04_1khz", 0.5).with_set(["actuator.T_tau=0.01", "actuator.sigma_tau=1.0",
+                                                            "actuator.seed=2"])
+    supervisor = simulate(scenario, direct=True)
+    user_fmu = _build_fmu(tmp_path, _gain(scenario))
+    python = f"{_python_controller(tmp_path, _gain(scenario))}:PythonLqr"
+    for controller in (user_fmu, python):
+        rows = simulate(scenario, controller=controller)
+        for column in ("theta_b_deg", "theta_p_deg", "tau", "tau_ref"):
+            assert np.max(np.abs(rows[column] - supervisor[column])) < 1e-9, (controller, column)
+    assert np.abs(supervisor["tau"] - supervisor["tau_ref"]).max() > 0.5
