@@ -14,6 +14,7 @@ import numpy as np
 
 from controller import ControllerParams, SensorParams
 from motor import MotorParams
+from motor.actuator import ActuatorParams
 from plant import PlantParams, Pulse
 from plant.tolerances import RATIO_TOL
 
@@ -131,6 +132,7 @@ class Setup:
     controller_model: PlantParams | None = None  # the controller's model of the plant; None: exact
     motor: MotorParams | None = None  # None: ideal actuator, τ = τ_ref
     sensors: SensorParams | None = None  # None: the controller sees the plant's state
+    actuator: ActuatorParams | None = None  # without a drive: the torque's lag and noise; None: τ = τ_ref
     x0: tuple = (0.0, 0.0, 0.0, 0.0)
     disturbance: Pulse = field(default_factory=Pulse)
     rates: Rates = field(default_factory=Rates)

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 from controller import Sensors, Supervisor
 from motor import DCMotorDrive
+from motor.actuator import TorqueActuator
 from plant import BicyclePlant
 
 from ..runtypes import Setup, base_steps, check_push
@@ -29,6 +30,7 @@ class Blocks:
     n_steps: int
     sensors: Sensors | None = None
     n_sens: int = 1
+    actuator: TorqueActuator | None = None  # at the drive's step n_motor
 
 def build(setup: Setup) -> Blocks:
     """The setup's plant, controller and drive; a rate, stop time, step or parameter that does not fit raises
@@ -45,6 +47,9 @@ def build(setup: Setup) -> Blocks:
     ctrl = Supervisor(setup.controller, setup.controller_model or setup.plant)
     drive = DCMotorDrive(setup.motor) if setup.motor is not None else None
     sensors = Sensors(setup.sensors) if setup.sensors is not None else None
+    if setup.actuator is not None and drive is not None:
+        raise ValueError("a system has a motor drive or a torque actuator, not both")
+    actuator = TorqueActuator(setup.actuator) if setup.actuator is not None else None
     # steps the blocks would refuse in the loop are refused here, before it
     plant.substeps(n_plant * rates.base)
     check_push(setup.disturbance, n_plant * rates.base)
@@ -54,4 +59,5 @@ def build(setup: Setup) -> Blocks:
     n_sens = rates.ratio("sensors") if sensors is not None else 1
     if sensors is not None:
         sensors.check_step(n_sens * rates.base)
-    return Blocks(plant, ctrl, drive, rates.base, n_plant, n_motor, n_ctrl, n_out, n_steps, sensors, n_sens)
+    return Blocks(plant, ctrl, drive, rates.base, n_plant, n_motor, n_ctrl, n_out, n_steps, sensors, n_sens,
+                  actuator)

@@ -1,7 +1,7 @@
 """Direct simulation: plant, motor drive and controller composed in-process (no FMI).
 
 It steps the blocks in the signal-flow order the co-simulation master uses (Gauss-Seidel:
-sensors → controller → motor → plant) on a common base step, each block at its own communication
+sensors → controller → motor or actuator → plant) on a common base step, each block at its own communication
 step, so it is the reference the FMUs and the master are held to. ``simulate_direct`` runs the batch
 engine's loop over the models' kernels (orchestrator.engines.batch); ``run_blocks`` steps the blocks as
 objects in the same order (a controller that is not a kernel, the sweeps' scalar engine), as
@@ -85,7 +85,7 @@ def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> 
     h, n_plant, n_motor, n_ctrl, n_out, n_steps = (blocks.h, blocks.n_plant, blocks.n_motor, blocks.n_ctrl,
                                                    blocks.n_out, blocks.n_steps)
     h_plant, h_motor, h_ctrl = n_plant * h, n_motor * h, n_ctrl * h
-    sensors, n_sens = blocks.sensors, blocks.n_sens
+    sensors, n_sens, actuator = blocks.sensors, blocks.n_sens, blocks.actuator
     seen = plant.x  # what the controller sees: the state, or the sensors' outputs
     drive_values = getattr(ctrl, "drive_values", None)
 
@@ -104,7 +104,10 @@ def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> 
                 seen = sensors.do_step(t, n_sens * h, x)
             if k % n_ctrl == 0:
                 tau_ref = ctrl.do_step(t, h_ctrl, seen)
-            if drive is None:
+            if actuator is not None:
+                if k % n_motor == 0:
+                    tau = actuator.step(t, h_motor, tau_ref)
+            elif drive is None:
                 tau = tau_ref
             elif k % n_motor == 0:
                 drive.step(h_motor, tau_ref, x[3])
