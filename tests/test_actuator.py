@@ -75,7 +75,8 @@ def test_the_defaults_give_the_ideal_actuator_bit_for_bit():
     """No lag, no noise: the system with the actuator gives the run without it, every column, every bit, on the
     batch engine (the direct simulation) and with the blocks as objects."""
     from orchestrator.config.scenario import load_scenario
-    from orchestrator.engines.direct import build, run_blocks, simulate_direct
+    from orchestrator.engines.blocks import build
+    from orchestrator.engines.direct import run_blocks, simulate_direct
 
     ideal = load_scenario("swingup")
     ideal.stop_time = 2.0
@@ -91,7 +92,8 @@ def test_the_batch_engine_gives_the_blocks_run_with_lag_and_noise_to_the_bit():
     """Lag and noise on: numba's build, the same kernels as Python and the blocks as objects, to the bit; and the
     run differs from the ideal actuator's."""
     from orchestrator.engines.batch import simulate_batch
-    from orchestrator.engines.direct import build, run_blocks
+    from orchestrator.engines.blocks import build
+    from orchestrator.engines.direct import run_blocks
 
     setup = _scenario(2.0, *LAG_AND_NOISE).to_setup()
     compiled = simulate_batch([setup], traces=True)[1][0]
