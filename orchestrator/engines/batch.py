@@ -143,58 +143,41 @@ def run_one(I, X, P, C, D, ds, S, A, plan, criterion, result, trace, keep, writt
     h, dt, h_ctrl = X[H], X[DT_SUB], X[H_CTRL]
     x = (X[X0], X[X0 + 1], X[X0 + 2], X[X0 + 3])
     drive = (int(ds[0]), ds[1], ds[2], ds[3], ds[4], ds[5], ds[6])
-    tau = tau_ref = 0.0
-    i_a = v_a = 0.0
+    tau = tau_ref = i_a = v_a = 0.0
     mode, engaged, n_next = 0, False, 0
     r, status = 0, pk.OK
     ev = balance.start()
     late_from = balance.late_from(((n_steps // n_out) * n_out) * h, criterion)   # the rows of the last window
     x_sampled, steady_control = x, False
     sensed, ring = sk.initial_state(S), np.zeros((int(S.delay) + 1, 4))
-    memory = np.zeros(throw.STATE_LENGTH if C.strategy == laws.LEARNED_THROW else
-                      tracking.STATE_LENGTH if C.strategy == laws.OPTIMAL_TRACKING else 0)
-    if C.strategy == laws.LEARNED_THROW:
-        throw.reset(C, memory)
-    elif C.strategy == laws.OPTIMAL_TRACKING:
-        tracking.reset(memory)
+    memory = _strategy_memory(C)
     n_sens_next = 0
     seen = x
     pulse_end = X[D_START] + X[D_DUR] - TIME_TOL if X[D_DUR] > 0.0 and X[D_MAG] != 0.0 else -math.inf
+    can_rest = not has_drive and not has_sensors and not has_actuator and not memory.size   # no state but the links'
     for k in range(n_steps + 1):
         t = k * h
         if not has_sensors:   # the controller sees the state (recorded at every row, the last one too)
             seen = x
         if k < n_steps:
             if has_sensors and k % n_sens == 0:
-                n_first, n_end = sample_range(S.sample_period, t, n_sens * h, n_sens_next)
-                for n in range(n_first, n_end):
-                    sensed = sk.measure(S, n, x, sensed, ring)
-                n_sens_next = max(n_sens_next, n_end)
+                sensed, n_sens_next = _sense(S, t, n_sens * h, n_sens_next, x, sensed, ring)
                 seen = sensed[0]
             if k % n_ctrl == 0:
                 engaged_before = engaged
-                n_first, n_end = sample_range(C.sample_period, t, h_ctrl, n_next)
-                for n in range(n_first, n_end):
-                    tau, mode, engaged = strategy_law(C, memory, plan, n * C.sample_period, seen, engaged)
-                    tau_ref = laws.limited(C, tau)
-                    if math.isnan(tau_ref):
-                        break
-                n_next = max(n_next, n_end)
+                tau, tau_ref, mode, engaged, n_next, sampled = _control(C, memory, plan, t, h_ctrl, seen, n_next,
+                                                                        tau, tau_ref, mode, engaged)
                 if math.isnan(tau_ref):
                     status = pk.NONFINITE
                     break
-                if n_end > n_first:
+                if sampled:
                     x_sampled, steady_control = x, engaged == engaged_before
-            if has_actuator:
-                if k % n_motor == 0:
-                    lag, tau = ak.respond(A, lag, tau_ref, t, n_motor * h)
-            elif not has_drive:
+            if not has_actuator and not has_drive:
                 tau = tau_ref
             elif k % n_motor == 0:
-                drive = mk.step(D, drive, tau_ref, x[3])
-                tau, i_a, v_a = mk.torque(D, drive[2], drive[6]), drive[2], drive[1]
-        tau_d = X[D_MAG] if X[D_DUR] > 0.0 and X[D_START] - TIME_TOL <= t < X[D_START] + X[D_DUR] - TIME_TOL \
-            else 0.0
+                lag, drive, tau, i_a, v_a = _actuate(A, D, has_actuator, lag, drive, tau_ref, t, n_motor * h, x[3],
+                                                     i_a, v_a)
+        tau_d = _push(X, t)
         if k % n_out == 0:
             if keep:
                 _record(trace, r, t, x, tau, tau_ref, tau_d, mode, at_b, at_p, i_a, v_a, seen)
@@ -210,31 +193,85 @@ def run_one(I, X, P, C, D, ds, S, A, plan, criterion, result, trace, keep, writt
             status, x, at_b, at_p = pk.step(P, lm, x, at_b, at_p, n_sub, dt, tau, tau_d)
             if status != pk.OK:
                 break
-            if (not has_drive and not has_sensors and not has_actuator and not memory.size and steady_control
-                    and t >= pulse_end
-                    and x == x_before
-                    and x == x_sampled and (at_b, at_p) == at_before):
+            if can_rest and steady_control and t >= pulse_end and x == x_before and x == x_sampled \
+                    and (at_b, at_p) == at_before:
                 # a fixed point: the links rest (on their limits) under a torque that the same state gives
-                # again (a law without memory), so every later step repeats this one exactly; the remaining rows
-                # equal this row
-                rows_end = n_steps // n_out + 1
-                if r < rows_end:   # the rows to the end are one row, the last one late
-                    ev = balance.observe(ev, ((rows_end - 1) * n_out) * h, x[0] * RAD_TO_DEG, x[1] * RAD_TO_DEG,
-                                         x[2], x[3], tau, i_a, late_from, criterion)
-                    if keep:
-                        for j in range(r, rows_end):
-                            _record(trace, j, (j * n_out) * h, x, tau, tau_ref, 0.0, mode, at_b, at_p, i_a, v_a,
-                                    x)
-                    r = rows_end
-                    written[0] = r
+                # again (a law without memory), so every later step repeats this one exactly
+                ev = _rest_to_the_end(ev, r, n_steps, n_out, h, x, tau, tau_ref, mode, at_b, at_p, i_a, v_a,
+                                      late_from, criterion, trace, keep, written)
                 break
-    if status != pk.OK:
+    if status == pk.OK:
+        balance.verdict(ev, criterion, result)
+    else:   # a run the models stopped: not balanced, no numbers
         result[0] = 0
-        for j in range(1, N_RESULTS):
-            result[j] = math.nan
-        return status
-    balance.verdict(ev, criterion, result)
+        result[1:] = math.nan
     return status
+
+
+@kernel
+def _push(X, t):
+    """The push on the bicycle joint over the plant step from t [N m]."""
+    return X[D_MAG] if X[D_DUR] > 0.0 and X[D_START] - TIME_TOL <= t < X[D_START] + X[D_DUR] - TIME_TOL else 0.0
+
+
+@kernel
+def _strategy_memory(C):
+    """The memory of a strategy that has one (the learned throw's, the tracker's), reset; empty for the others."""
+    memory = np.zeros(throw.STATE_LENGTH if C.strategy == laws.LEARNED_THROW else
+                      tracking.STATE_LENGTH if C.strategy == laws.OPTIMAL_TRACKING else 0)
+    if C.strategy == laws.LEARNED_THROW:
+        throw.reset(C, memory)
+    elif C.strategy == laws.OPTIMAL_TRACKING:
+        tracking.reset(memory)
+    return memory
+
+
+@kernel
+def _sense(S, t, h_sens, n_next, x, sensed, ring):
+    """The sensors' samples in the step from t: (their state after the last, the next sample)."""
+    n_first, n_end = sample_range(S.sample_period, t, h_sens, n_next)
+    for n in range(n_first, n_end):
+        sensed = sk.measure(S, n, x, sensed, ring)
+    return sensed, max(n_next, n_end)
+
+
+@kernel
+def _actuate(A, D, has_actuator, lag, drive, tau_ref, t, h_motor, omega_p, i_a, v_a):
+    """One step of the torque actuator (``has_actuator``) or of the drive: (lag, drive state, tau, i_a, v_a)."""
+    if has_actuator:
+        lag, tau = ak.respond(A, lag, tau_ref, t, h_motor)
+        return lag, drive, tau, i_a, v_a
+    drive = mk.step(D, drive, tau_ref, omega_p)
+    return lag, drive, mk.torque(D, drive[2], drive[6]), drive[2], drive[1]
+
+
+@kernel
+def _control(C, memory, plan, t, h_ctrl, seen, n_next, tau, tau_ref, mode, engaged):
+    """The controller's samples in the step from t (``sample_range``), each the strategy's law and the torque
+    limit, up to a non-finite torque: (tau, tau_ref, mode, engaged, the next sample, whether any was taken)."""
+    n_first, n_end = sample_range(C.sample_period, t, h_ctrl, n_next)
+    for n in range(n_first, n_end):
+        tau, mode, engaged = strategy_law(C, memory, plan, n * C.sample_period, seen, engaged)
+        tau_ref = laws.limited(C, tau)
+        if math.isnan(tau_ref):
+            break
+    return tau, tau_ref, mode, engaged, max(n_next, n_end), n_end > n_first
+
+
+@kernel
+def _rest_to_the_end(ev, r, n_steps, n_out, h, x, tau, tau_ref, mode, at_b, at_p, i_a, v_a, late_from, criterion,
+                     trace, keep, written):
+    """The rows from row r to the end, all equal to this one at rest, observed as one row, the last one (late) and
+    kept with ``keep``; the evaluation so far."""
+    rows_end = n_steps // n_out + 1
+    if r < rows_end:
+        ev = balance.observe(ev, ((rows_end - 1) * n_out) * h, x[0] * RAD_TO_DEG, x[1] * RAD_TO_DEG,
+                             x[2], x[3], tau, i_a, late_from, criterion)
+        if keep:
+            for j in range(r, rows_end):
+                _record(trace, j, (j * n_out) * h, x, tau, tau_ref, 0.0, mode, at_b, at_p, i_a, v_a, x)
+        written[0] = rows_end
+    return ev
 
 
 @kernel

@@ -81,17 +81,16 @@ def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> 
     ndarray
         RECORD_DTYPE rows.
     """
-    plant, ctrl, drive = blocks.plant, blocks.controller, blocks.drive
+    plant, ctrl = blocks.plant, blocks.controller
     h, n_plant, n_motor, n_ctrl, n_out, n_steps = (blocks.h, blocks.n_plant, blocks.n_motor, blocks.n_ctrl,
                                                    blocks.n_out, blocks.n_steps)
     h_plant, h_motor, h_ctrl = n_plant * h, n_motor * h, n_ctrl * h
-    sensors, n_sens, actuator = blocks.sensors, blocks.n_sens, blocks.actuator
+    sensors, n_sens = blocks.sensors, blocks.n_sens
     seen = plant.x  # what the controller sees: the state, or the sensors' outputs
-    drive_values = getattr(ctrl, "drive_values", None)
+    torque_only = blocks.drive is None and blocks.actuator is None   # the ideal actuator: τ = τ_ref
 
     rows = np.zeros(n_steps // n_out + 1, dtype=RECORD_DTYPE)
-    tau = tau_ref = 0.0
-    i_a = v_a = 0.0
+    tau = tau_ref = i_a = v_a = 0.0
     r = 0
     progress_every = max(1, n_steps // 100)
     for k in range(n_steps + 1):
@@ -104,16 +103,10 @@ def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> 
                 seen = sensors.do_step(t, n_sens * h, x)
             if k % n_ctrl == 0:
                 tau_ref = ctrl.do_step(t, h_ctrl, seen)
-            if actuator is not None:
-                if k % n_motor == 0:
-                    tau = actuator.step(t, h_motor, tau_ref)
-            elif drive is None:
+            if torque_only:
                 tau = tau_ref
             elif k % n_motor == 0:
-                drive.step(h_motor, tau_ref, x[3])
-                tau, i_a, v_a = drive.tau, drive.i_a, drive.v_a
-                if drive_values is not None:   # what a user's controller may measure of the drive
-                    drive_values["i_a"], drive_values["tau"] = i_a, tau
+                tau, i_a, v_a = _actuate(blocks, t, h_motor, tau_ref, x[3])
         tau_d = disturbance(t)
         if k % n_out == 0:
             if stop is not None and stop():
@@ -126,3 +119,16 @@ def run_blocks(blocks: Blocks, disturbance: Pulse, progress=None, stop=None) -> 
         if progress is not None and k % progress_every == 0:
             progress(k / n_steps)
     return rows[:r]
+
+
+def _actuate(blocks: Blocks, t: float, h_motor: float, tau_ref: float, omega_p: float) -> tuple[float, float, float]:
+    """One step of the torque actuator or of the drive from t: (τ [N m], i_a [A], v_a [V]; 0 A, 0 V without the
+    drive). A user's controller that measures the drive (``drive_values``) is told its current and torque."""
+    if blocks.actuator is not None:
+        return blocks.actuator.step(t, h_motor, tau_ref), 0.0, 0.0
+    drive = blocks.drive
+    drive.step(h_motor, tau_ref, omega_p)
+    drive_values = getattr(blocks.controller, "drive_values", None)
+    if drive_values is not None:
+        drive_values["i_a"], drive_values["tau"] = drive.i_a, drive.tau
+    return drive.tau, drive.i_a, drive.v_a
