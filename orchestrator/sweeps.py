@@ -247,10 +247,13 @@ def _sigint_ignored():
 
 @dataclass
 class Cluster:
-    """A Dask client: on an existing scheduler (``address``) or on a local cluster, one process per core."""
+    """A Dask client: on an existing scheduler (``address``) or on a local cluster, one process per core
+    (``workers`` processes). ``processes=False`` (default: ACROBIKE_DASK_PROCESSES=0 in the environment) makes the
+    local workers threads of this process: no worker start-up, for small sweeps and tests."""
 
     address: str | None = None
     workers: int | None = None
+    processes: bool | None = None
 
     def __enter__(self):
         from distributed import Client, LocalCluster
@@ -267,9 +270,12 @@ class Cluster:
 
             # the workers start with SIGINT ignored (and keep it so): Ctrl-C on a terminal reaches every process
             # of its group, and only this one is to stop the sweep; no warnings when it stops busy workers
+            processes = self.processes
+            if processes is None:
+                processes = os.environ.get("ACROBIKE_DASK_PROCESSES", "1") != "0"
             with _sigint_ignored():
                 self.cluster = LocalCluster(n_workers=self.workers or os.cpu_count() or 1, threads_per_worker=1,
-                                            processes=True, dashboard_address=":0", silence_logs=logging.ERROR)
+                                            processes=processes, dashboard_address=":0", silence_logs=logging.ERROR)
             self.client = Client(self.cluster)
         return self.client
 
@@ -282,7 +288,8 @@ class Cluster:
         if self.cluster is None:
             return
         for nanny in list(self.cluster.workers.values()):
-            pid = getattr(getattr(nanny.process, "process", None), "pid", None)   # the nanny's worker process
+            # the nanny's worker process (an in-process worker has none: it stops with the cluster)
+            pid = getattr(getattr(getattr(nanny, "process", None), "process", None), "pid", None)
             if pid is not None:
                 with contextlib.suppress(OSError):
                     os.kill(pid, signal.SIGTERM)

@@ -66,6 +66,17 @@ def fmu_paths(fmu_dir) -> dict[str, Path]:
     return {name: fmu_dir / f"{name}.fmu" for name in FMU_NAMES}
 
 
+@pytest.fixture(scope="session")
+def dask_client():
+    """One local Dask cluster for the session's sweeps that are not about processes: two workers as threads of
+    this process (``sweeps.Cluster(processes=False)``), no worker start-up; the process clusters have their own
+    tests (tests/test_sweep_commands.py, tests/test_throw.py)."""
+    from orchestrator.sweeps import Cluster
+
+    with Cluster(workers=2, processes=False) as client:
+        yield client
+
+
 @pytest.fixture
 def load(fmu_paths):
     """load("BicycleAcrobot", name=..., logging_on=...) -> fmus.Fmu, freed after the test."""

@@ -57,13 +57,10 @@ def test_up_is_near_upright_off_the_stops_and_not_an_error():
     assert not benchmark.is_up(up | {"late_theta_b_deg": math.nan})
 
 
-def test_a_quick_look_at_the_learned_throw():
+def test_a_quick_look_at_the_learned_throw(dask_client):
     """Two runs of each category: the throw swings up from the first two rest starts and not through the
     bicycle's own drive (the momentum bound of docs/optimal_swingup.md)."""
-    from orchestrator.sweeps import Cluster
-
-    with Cluster(workers=1) as client:
-        result = benchmark.score("learned_throw", client=client, progress=False, limit=2)
+    result = benchmark.score("learned_throw", client=dask_client, progress=False, limit=2)
     scores = {name: c["up"] for name, c in result["categories"].items()}
     assert all(c["runs"] == 2 for c in result["categories"].values())
     assert scores["nominal"] == 2 and scores["swingup_motor drive"] == 2 and scores["bicycle drive"] == 0

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import math
 import re
-import subprocess
-import sys
+import runpy
 from pathlib import Path
 
 import pytest
@@ -78,14 +79,19 @@ def test_a_printout_is_compared_number_by_number():
 
 
 @pytest.mark.parametrize("index", range(len(EXAMPLES)))
-def test_readme_example_prints_what_the_readme_says(index, tmp_path):
+def test_readme_example_prints_what_the_readme_says(index, tmp_path, monkeypatch):
+    """Each example as a script run as ``__main__`` from an empty folder, in this process (its imports warm);
+    its local Dask cluster in-process (ACROBIKE_DASK_PROCESSES=0: the same runs, without starting a worker
+    process per core, which tests/test_throw.py and tests/test_sweep_commands.py do)."""
     code, expected = EXAMPLES[index]
     script = tmp_path / "example.py"
     script.write_text(code, encoding="utf-8")
-    done = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=300,
-                          check=False)
-    assert done.returncode == 0, done.stderr[-2000:]
-    problems = differences(done.stdout, expected)
+    monkeypatch.setenv("ACROBIKE_DASK_PROCESSES", "0")
+    monkeypatch.chdir(tmp_path)
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        runpy.run_path(str(script), run_name="__main__")
+    problems = differences(printed.getvalue(), expected)
     assert not problems, "; ".join(problems)
     if "plot_trace(" in code:
         assert (tmp_path / "lqr.png").stat().st_size > 10_000 and (tmp_path / "lqr.csv").is_file()

@@ -31,13 +31,11 @@ def _rows(theta_b_deg, tail_deg):
     return rows
 
 
-@pytest.fixture(scope="module")
-def client():
-    from distributed import Client, LocalCluster
-
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster, \
-            Client(cluster) as c:
-        yield c
+@pytest.fixture
+def client(dask_client):
+    """The session's in-process cluster: these tests are about the tables; worker processes are
+    test_a_started_dask_scheduler_and_worker_give_the_local_result's."""
+    return dask_client
 
 
 def test_balanced_criterion_and_time_to_balance():

@@ -113,13 +113,15 @@ def test_state_restores_bit_for_bit_mid_flight():
         b.set_state(saved[:5] + (7.5,) + saved[6:])
 
 
-def test_sweeps_of_the_learned_throw_run_on_both_engines_alike():
+def test_sweeps_of_the_learned_throw_run_on_both_engines_alike(dask_client):
+    """The session's in-process cluster (worker processes: tests/test_sweep_commands.py)."""
     from orchestrator import sweeps
 
     scenario = load_scenario("swingup").with_set(["plant.theta_b0_deg=0.3", "plant.theta_p0_deg=0"])
     scenario.stop_time = 2.5
-    runs = {engine: sweeps.run_points(scenario, [("plant.theta_p0_deg=0.5",)], workers=1, progress=False,
-                                      engine=engine) for engine in ("batch", "scalar")}
+    point = [("plant.theta_p0_deg=0.5",)]
+    runs = {engine: sweeps.run_points(scenario, point, client=dask_client, progress=False, engine=engine)
+            for engine in ("batch", "scalar")}
     assert runs["batch"][0]["balanced"] == 1 and runs["batch"][0]["error"] == 0
     assert math.isnan(runs["batch"][0]["peak_i_a"])   # no drive: no current
     assert np.array_equal(list(runs["batch"][0].values()), list(runs["scalar"][0].values()), equal_nan=True)
