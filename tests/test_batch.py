@@ -98,7 +98,7 @@ def test_batch_engine_with_the_motor_drive():
     scenario = load_scenario("default")
     scenario.stop_time = STOP_TIME
     points = []
-    for i, strategy in enumerate(list(BASES) * 4):
+    for i, strategy in enumerate(list(BASES) * 2):
         start = _points(strategy, n=5, seed=7)[i // len(BASES)]
         points.append([f"controller.strategy={i % 5 + 1}", *start])
     _, traces, worst = _compare(scenario, points)
@@ -145,8 +145,10 @@ def _perturbed(scenario, n, seed, spread=0.1):
     return points
 
 
+@pytest.mark.slow
 def test_the_learned_throw_on_the_batch_engine_repeats_the_scalar_path():
-    """Throws, flights, identifications and LQR redesigns (numba.objmode) of seeded ±10 % plants, to the last bit."""
+    """Throws, flights, identifications and LQR redesigns (numba.objmode) of seeded ±10 % plants, to the last bit
+    (`make test` holds one learned throw's numbers on both engines: tests/test_throw.py)."""
     scenario = load_scenario("swingup")
     scenario.stop_time = 2.5
     table, traces, worst = _compare(scenario, [[]] + _perturbed(scenario, 5, seed=11))

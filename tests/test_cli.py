@@ -217,8 +217,10 @@ def test_a_reader_that_goes_away_gives_no_traceback():
     assert "Traceback" not in err and "BrokenPipe" not in err, err
 
 
+@pytest.mark.slow
 def test_optimize_writes_the_best_throw_of_the_thesis_drive(tmp_path):
-    """`acrobike optimize`: the thesis drive's best throw from (30°, 110°), its JSON, CSV and plot."""
+    """`acrobike optimize`: the thesis drive's best throw from (30°, 110°), its JSON, CSV and plot (`make test`
+    solves the same problem: tests/test_optimal.py::test_the_thesis_drive_gets_the_bicycle_1_degree_off_its_stop)."""
     import json
 
     result = acrobike("optimize", "default", "--set", "plant.theta_b0_deg=30", "--set", "plant.theta_p0_deg=110",

@@ -21,6 +21,8 @@ from orchestrator import load_scenario, simulate
 from orchestrator.external import ControllerInterfaceError, check_controller_fmu
 from orchestrator.master import CoSimulationError
 
+from conftest import cli
+
 HERE = Path(__file__).parent
 SCENARIO = "fig4_04_1khz"   # LQR balance at 1 kHz, ideal actuator: the gain alone decides the trace
 STOP = 0.5
@@ -228,8 +230,7 @@ def test_the_sweep_command_takes_a_controller_fmu(user_fmu, tmp_path):
                                      ["sweep", "--vary", "plant.m_p=5:6:2"]])
 def test_roa_and_sweep_refuse_a_controller_that_does_not_fit_before_they_start(user_fmu, tmp_path, command):
     broken = _edited(user_fmu, tmp_path / "broken.fmu", _rename("omega_p", "rate"))
-    run = subprocess.run([sys.executable, "-m", "orchestrator", command[0], SCENARIO, *command[1:], "--controller",
-                          str(broken), "--out", str(tmp_path)], capture_output=True, text=True)
+    run = cli(command[0], SCENARIO, *command[1:], "--controller", broken, "--out", tmp_path)
     assert run.returncode == 2
     assert "controller FMU broken.fmu: no input 'omega_p' (Real, rad/s)" in run.stderr
     assert "Traceback" not in run.stderr and not (tmp_path / f"{command[0]}.csv").exists()
@@ -237,12 +238,9 @@ def test_roa_and_sweep_refuse_a_controller_that_does_not_fit_before_they_start(u
 
 def test_the_cli_runs_a_user_fmu_and_records_it(scenario, user_fmu, tmp_path):
     out = tmp_path / "out"
-    run = subprocess.run([sys.executable, "-m", "orchestrator", "run", SCENARIO, "--stop-time", str(STOP),
-                          "--controller", str(user_fmu), "--out", str(out), "--quiet"],
-                         capture_output=True, text=True)
+    run = cli("run", SCENARIO, "--stop-time", STOP, "--controller", user_fmu, "--out", out, "--quiet")
     assert run.returncode == 0, run.stderr
     recorded = json.loads((out / f"{SCENARIO}.json").read_text())["controller"]
     assert recorded["kind"] == "fmu" and len(recorded["sha256"]) == 64
-    again = subprocess.run([sys.executable, "-m", "orchestrator", "run", SCENARIO, "--direct", "--controller",
-                            str(user_fmu), "--out", str(out)], capture_output=True, text=True)
+    again = cli("run", SCENARIO, "--direct", "--controller", user_fmu, "--out", out)
     assert again.returncode == 2 and "leave out --direct" in again.stderr

@@ -13,7 +13,7 @@ from conftest import run_children
 
 HOSTS = Path(__file__).parent / "hosts"
 ROOT = Path(__file__).resolve().parents[1]
-CYCLES = 200  # pythonfmu 0.7 grew 16-27 kB per cycle: 13-22 MB over the four FMUs
+CYCLES = 100  # pythonfmu 0.7 grew 16-27 kB per cycle: 6.5-11 MB over the four FMUs, beyond RSS_LIMIT_KB
 RSS_LIMIT_KB = 5 * 1024
 
 

@@ -16,9 +16,9 @@ from fmpy import read_model_description
 from conftest import host_environment, run_children
 
 HOSTS = Path(__file__).parent / "hosts"
-#: children per case: a few in `make test`, 20 in `make test-slow` (an exit crash that shows once in
-#: twenty runs, as pythonfmu's double free did, needs the many)
-RUNS, RUNS_SLOW = 3, 20
+#: children per case: one in `make test`, 20 in `make test-slow` (an exit crash that shows once in
+#: twenty runs, as pythonfmu's double free did, needs the many; and they all compute the same)
+RUNS, RUNS_SLOW = 1, 20
 
 
 def _all_fmus_exit_cleanly(fmu_dir, mode, runs):

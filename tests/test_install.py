@@ -44,7 +44,10 @@ def _run(installed, *args, timeout=300):
                           text=True, timeout=timeout)
 
 
+@pytest.mark.slow
 def test_the_wheel_runs_from_any_directory(installed):
+    """Listed, run (its FMUs built into the user's cache), built and validated from the installed wheel: `make
+    test-slow` (two FMU builds); `make test` installs the wheel and runs its `acrobike` (the refused report)."""
     bin_dir, env, work = installed
     where = subprocess.run([str(bin_dir / "python"), "-c", "import orchestrator, fmus; print(orchestrator.__file__)"],
                            cwd=work, env=env, capture_output=True, text=True, check=True).stdout

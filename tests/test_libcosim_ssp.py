@@ -13,11 +13,12 @@ from plant import Pulse
 libcosim = pytest.importorskip("libcosimpy.CosimExecution", reason="libcosimpy is a test dependency")
 
 
-@pytest.mark.parametrize("name", ["fig4_04_1khz", "default"])
+@pytest.mark.parametrize("name", ["fig4_04_1khz", pytest.param("default", marks=pytest.mark.slow)])
 def test_libcosim_runs_our_system_file(name, fmu_dir, tmp_path):
     """libcosim couples Jacobi-style (each FMU sees the others' outputs of the previous point),
     our master Gauss-Seidel: over 2.1 s, with the push moved to 0.5 s (the plant's parameters in the
-    file), the angles agree within 0.3° until the push, dip alike and end within 0.01°."""
+    file), the angles agree within 0.3° until the push, dip alike and end within 0.01°. `default`'s three FMUs
+    at 0.1 ms in `make test-slow` only (tests/test_cli.py checks its .ssp's members and bindings)."""
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
 

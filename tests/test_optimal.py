@@ -1,6 +1,7 @@
 """The swing-up as an optimal-control problem (controller.optimal) and the momentum bound it is held against.
 
-`make test-slow` adds the two-cycle and the minimum-energy solves (about 10 s each)."""
+`make test-slow` adds the two-cycle and the minimum-energy solves (about 10 s each) and the swing-up's existence
+at 24:1."""
 
 import math
 
@@ -127,7 +128,10 @@ def test_without_a_current_limit_the_thesis_drive_still_stays_near_its_stop():
     assert s["peak_i_a"] > 14.7 * 5  # the current the voltage allows at standstill
 
 
+@pytest.mark.slow
 def test_a_swing_up_exists_at_24_to_1_48_v_33_a_and_not_at_30_v():
+    """Two swing-up solves, the infeasible one to the solver's end (`make test` solves the thesis drive's reach
+    problems above and flies the shipped swing-up, tests/test_tracking.py)."""
     sol = solve(_problem(24.0, 48.0, 33.0), guesses=1)
     s = sol.summary()
     assert sol.feasible, s["solver_status"]

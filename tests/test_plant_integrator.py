@@ -27,8 +27,10 @@ def run(plant, h, T, tau=0.0, every=0.01):
     return np.array(out)
 
 
-@pytest.mark.parametrize("x0", [(0.1, 0.2, 0.0, 0.0), (0.05, 0.0, 0.0, 0.0), (math.pi - 0.3, 0.2, 0.0, 0.0)])
+@pytest.mark.parametrize("x0", [(0.1, 0.2, 0.0, 0.0), pytest.param((0.05, 0.0, 0.0, 0.0), marks=pytest.mark.slow),
+                                pytest.param((math.pi - 0.3, 0.2, 0.0, 0.0), marks=pytest.mark.slow)])
 def test_halving_the_step_changes_5s_trajectory_below_1e_6_rad(x0):
+    """Pure Python, 150 000 steps a start: the first start in `make test`, all three in `make test-slow`."""
     plant_a = BicyclePlant(limit_model="none", max_substep=1e-4)
     plant_b = BicyclePlant(limit_model="none", max_substep=5e-5)
     plant_a.reset(*x0)

@@ -1,15 +1,16 @@
 """Every scenario against its reference trace (tests/reference), its outcome and its numbers.
 
 Every scenario runs in full through the direct simulation (the batch engine where it compiles
-the strategy: the scalar path's numbers to the last bit, tests/test_batch.py) and through the
-FMUs and the master: in full for FMU_FULL, which covers every strategy, the limit models in use
-and the push, and for a window (at most 0.5 s and FMU_WINDOW_STEPS base steps) for the others;
-the FMUs run the same model code as the direct simulation, held to 1e-9 below.
+the strategy: the scalar path's numbers to the last bit, tests/test_batch.py) and, but for the figures at the
+thesis timing, for a window (at most 0.5 s and FMU_WINDOW_STEPS base steps) through the FMUs and the master,
+which covers every strategy, the limit models in use and both systems; the FMUs run the same model code as
+the direct simulation, held to 1e-9 below for 2 s (a figure at the thesis timing and the push among them).
 
-`make test-slow` adds every 1 kHz scenario in full through the FMUs (the finer ones take minutes
-each through the FMUs), the full direct runs below 100 µs of the figures other than those the
-thesis-timing work singles out, `swingup_motor`'s full direct run (the scalar engine, 8 s) and
-the period-halving check.
+`make test-slow` adds FMU_FULL (every strategy, the limit models in use and the push) and every other 1 kHz
+scenario in full through the FMUs (the finer ones take minutes each through the FMUs), the windows of the
+figures at the thesis timing (their 1 kHz twins' windows are in `make test`), the full direct runs below
+100 µs of the figures other than those the thesis-timing work singles out, `swingup_motor`'s full direct
+run (the scalar engine, 8 s) and the period-halving check.
 """
 
 import numpy as np
@@ -22,13 +23,15 @@ from orchestrator.report import changed
 from orchestrator.run import simulate
 from orchestrator.scenario import load_scenario, scenario_names
 
-#: Scenarios that run in full through the FMUs in `make test`: the seven strategies, the three limit models,
-#: the push (the motor system: `default` below, for 2 s, `swingup_optimal`, and in tests/test_libcosim_ssp.py).
+#: Scenarios that run in full through the FMUs in `make test-slow`: the seven strategies, the three limit models,
+#: the push (the motor system: `default` below, for 2 s, `swingup_optimal`, and in tests/test_libcosim_ssp.py);
+#: `make test` runs their windows.
 FMU_FULL = ("fig4_04_1khz", "fig4_07_1khz", "fig4_18b_1khz", "fig4_23_1khz", "fig4_24_1khz", "fig4_30_1khz",
             "swingup", "swingup_optimal")
 #: Scenarios run for 2 s both ways and held to 1e-9.
 AGREE_1E_9 = ("default", "fig4_24_1khz", "fig4_30")
-#: The others run through the FMUs for this many base steps at most, in whole output intervals, at most 0.5 s.
+#: `make test` runs each scenario through the FMUs for this many base steps at most, in whole output intervals,
+#: at most 0.5 s.
 FMU_WINDOW_STEPS = 4_000
 FMU_WINDOW = 0.5  # [s]
 #: Scenarios with a base step shorter than this run in full through the direct path only in `make test-slow`,
@@ -56,15 +59,21 @@ def _co_simulation_problems(name, fmu_dir, whole_run):
     return _check(name, simulate(scenario, fmu_dir=fmu_dir), whole_run)
 
 
-@pytest.mark.parametrize("name", scenario_names())
+def _at_thesis_timing(name):
+    """A figure at the thesis timing (its 1 kHz twin's window runs through the FMUs in `make test`)."""
+    return name.startswith("fig") and f"{name}_1khz" in scenario_names()
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow if _at_thesis_timing(n) else ())
+                                  for n in scenario_names()])
 def test_co_simulation_matches_reference(name, fmu_dir):
-    problems = _co_simulation_problems(name, fmu_dir, whole_run=name in FMU_FULL)
+    problems = _co_simulation_problems(name, fmu_dir, whole_run=False)
     assert not problems, f"{name}: " + "; ".join(problems)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", [n for n in scenario_names()
-                                  if n not in FMU_FULL and load_scenario(n).rates.base >= 1e-3])
+                                  if n in FMU_FULL or load_scenario(n).rates.base >= 1e-3])
 def test_co_simulation_in_full_matches_reference_outcome_and_numbers(name, fmu_dir):
     problems = _co_simulation_problems(name, fmu_dir, whole_run=True)
     assert not problems, f"{name}: " + "; ".join(problems)
@@ -120,10 +129,14 @@ def test_every_figure_has_its_1khz_twin_and_the_twin_differs_only_in_timing():
 
 
 def test_a_different_run_does_not_match_the_reference(fmu_dir):
-    """Anti-test: kp = 710 instead of 700 leaves the 0.05° band of Fig. 4.24's reference."""
+    """Anti-test: kp = 710 instead of 700 leaves the 0.05° band of Fig. 4.24's reference within 0.5 s (θp by
+    1.6° at 0.19 s), where the window of kp = 700 stays in it (test_co_simulation_matches_reference)."""
     scenario = load_scenario("fig4_24_1khz").with_set(["controller.kp=710"])
+    scenario.stop_time = 0.5
     rows = simulate(scenario, fmu_dir=fmu_dir)
-    assert trace_deviations(rows, read_reference("fig4_24_1khz"), scenario.regression["tolerance_deg"])
+    reference = read_reference("fig4_24_1khz")[: len(rows)]
+    problems = trace_deviations(rows, reference, scenario.regression["tolerance_deg"])
+    assert problems and all(" deviates by " in p for p in problems), problems
 
 
 def test_a_wrong_outcome_or_number_is_reported():

@@ -72,8 +72,10 @@ def test_the_state_restores_the_tracker_mid_flight():
         a.set_state(saved[:-1])
 
 
+@pytest.mark.slow
 def test_the_shipped_plan_is_the_optimiser_s(tmp_path):
-    """controller/optimal_trajectory.py is what `python -m orchestrator.optimal_study --ship` writes for its drive."""
+    """controller/optimal_trajectory.py is what `python -m orchestrator.optimal_study --ship` writes for its drive
+    (three guesses of the swing-up solve: `make test-slow`; tests/test_optimal.py solves swing-ups in `make test`)."""
     shipped = runpy.run_path(str(TRAJECTORY_MODULE))
     drive = shipped["DRIVE"]
     path = tmp_path / "plan.py"
