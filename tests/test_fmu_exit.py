@@ -43,8 +43,8 @@ def test_plain_fmpy_host_with_all_fmus_exits_cleanly_twenty_times(fmu_dir, mode)
 
 def test_unloading_the_library_after_free_exits_cleanly(fmu_dir):
     """fmpy's freeInstance also unloads the library (dlclose); the library stays mapped."""
-    results = run_children([[sys.executable, str(HOSTS / "all_fmus.py"), str(fmu_dir), "unload"]] * 2)
-    assert [r.returncode for r in results] == [0] * 2, results[0].stderr[-300:]
+    results = run_children([[sys.executable, str(HOSTS / "all_fmus.py"), str(fmu_dir), "unload"]] * RUNS)
+    assert [r.returncode for r in results] == [0] * RUNS, results[0].stderr[-300:]
 
 
 def test_c_host_exits_cleanly_without_any_non_standard_call(chost, fmu_paths, tmp_path):

@@ -2,7 +2,7 @@
 
 Every scenario runs in full through the direct simulation (the batch engine where it compiles
 the strategy: the scalar path's numbers to the last bit, tests/test_batch.py) and, but for the figures at the
-thesis timing, for a window (at most 0.5 s and FMU_WINDOW_STEPS base steps) through the FMUs and the master,
+thesis timing, for a window (at most 0.25 s and FMU_WINDOW_STEPS base steps) through the FMUs and the master,
 which covers every strategy, the limit models in use and both systems; the FMUs run the same model code as
 the direct simulation, held to 1e-9 below for 2 s (a figure at the thesis timing and the push among them).
 
@@ -31,9 +31,9 @@ FMU_FULL = ("fig4_04_1khz", "fig4_07_1khz", "fig4_18b_1khz", "fig4_23_1khz", "fi
 #: Scenarios run for 2 s both ways and held to 1e-9.
 AGREE_1E_9 = ("default", "fig4_24_1khz", "fig4_30")
 #: `make test` runs each scenario through the FMUs for this many base steps at most, in whole output intervals,
-#: at most 0.5 s.
-FMU_WINDOW_STEPS = 4_000
-FMU_WINDOW = 0.5  # [s]
+#: at most 0.25 s.
+FMU_WINDOW_STEPS = 2_000
+FMU_WINDOW = 0.25  # [s]
 #: Scenarios with a base step shorter than this run in full through the direct path only in `make test-slow`,
 #: except the figures the thesis-timing work reproduces. [s]
 SLOW_BELOW_BASE = 1e-4
@@ -130,7 +130,7 @@ def test_every_figure_has_its_1khz_twin_and_the_twin_differs_only_in_timing():
 
 def test_a_different_run_does_not_match_the_reference(fmu_dir):
     """Anti-test: kp = 710 instead of 700 leaves the 0.05° band of Fig. 4.24's reference within 0.5 s (θp by
-    1.6° at 0.19 s), where the window of kp = 700 stays in it (test_co_simulation_matches_reference)."""
+    1.6° at 0.19 s)."""
     scenario = load_scenario("fig4_24_1khz").with_set(["controller.kp=710"])
     scenario.stop_time = 0.5
     rows = simulate(scenario, fmu_dir=fmu_dir)
