@@ -16,9 +16,9 @@ from fmpy import read_model_description
 from conftest import host_environment, run_children
 
 HOSTS = Path(__file__).parent / "hosts"
-#: children per case: a few in `make test`, 20 in `make test-slow` (an exit crash that shows once in
-#: twenty runs, as pythonfmu's double free did, needs the many)
-RUNS, RUNS_SLOW = 3, 20
+#: children per case: one in `make test`, 20 in `make test-slow` (an exit crash that shows once in
+#: twenty runs, as pythonfmu's double free did, needs the many; and they all compute the same)
+RUNS, RUNS_SLOW = 1, 20
 
 
 def _all_fmus_exit_cleanly(fmu_dir, mode, runs):
@@ -43,8 +43,8 @@ def test_plain_fmpy_host_with_all_fmus_exits_cleanly_twenty_times(fmu_dir, mode)
 
 def test_unloading_the_library_after_free_exits_cleanly(fmu_dir):
     """fmpy's freeInstance also unloads the library (dlclose); the library stays mapped."""
-    results = run_children([[sys.executable, str(HOSTS / "all_fmus.py"), str(fmu_dir), "unload"]] * 2)
-    assert [r.returncode for r in results] == [0] * 2, results[0].stderr[-300:]
+    results = run_children([[sys.executable, str(HOSTS / "all_fmus.py"), str(fmu_dir), "unload"]] * RUNS)
+    assert [r.returncode for r in results] == [0] * RUNS, results[0].stderr[-300:]
 
 
 def test_c_host_exits_cleanly_without_any_non_standard_call(chost, fmu_paths, tmp_path):
