@@ -75,6 +75,7 @@ BUILT_IN = {
     "lai": ("controller.strategy=2",),
     "kobayashi": ("controller.strategy=3",),
     "learned_throw": ("controller.strategy=6",),
+    "optimal_tracking": ("controller.strategy=7",),
 }
 CATEGORIES = ("nominal", "model ±10 %", "model ±20 %", "sensors", "delay", "pushes", "bicycle drive",
               "swingup_motor drive", "torque noise", "torque response")
