@@ -246,3 +246,68 @@ def test_the_cli_runs_a_user_fmu_and_records_it(scenario, user_fmu, tmp_path):
     again = subprocess.run([sys.executable, "-m", "orchestrator", "run", SCENARIO, "--direct", "--controller",
                             str(user_fmu), "--out", str(out)], capture_output=True, text=True)
     assert again.returncode == 2 and "leave out --direct" in again.stderr
+
+
+def _short(stop_time: float, theta_b0_deg: float = 0.3):
+    s = load_scenario(SCENARIO).with_set([f"plant.theta_b0_deg={theta_b0_deg!r}"])
+    s.stop_time = stop_time
+    return s
+
+
+def _child_pid() -> int:
+    import orchestrator.engines.isolated as isolated
+
+    return isolated._CHILDREN.child.process.pid
+
+
+def test_runs_in_one_child_give_the_rows_of_a_child_each(user_fmu):
+    """The child stays for the next runs of the same FMUs; each run's rows are those of a run in a new child, to
+    the bit, whatever ran before it."""
+    import orchestrator.engines.isolated as isolated
+
+    starts = (0.3, -0.6, 0.3)
+    isolated._end_child()
+    shared = [simulate(_short(0.2, start), controller=user_fmu) for start in starts]
+    pids = {_child_pid()}
+    alone = []
+    for start in starts:
+        isolated._end_child()
+        alone.append(simulate(_short(0.2, start), controller=user_fmu))
+        pids.add(_child_pid())
+    assert len(pids) == 4   # one child for the three shared runs, one for each lone run
+    assert [r.tobytes() for r in shared] == [r.tobytes() for r in alone]
+    assert shared[0].tobytes() != shared[1].tobytes()
+
+
+def test_a_failed_run_leaves_its_child_to_the_next_run(scenario, tmp_path):
+    """An FMU that fails from 0.1 s: the runs that end before it go on in the same child, with the same rows."""
+    failing = _build_fmu(tmp_path, _gain(scenario), fail_at=0.1)
+    before = simulate(_short(0.05), controller=failing)
+    pid = _child_pid()
+    with pytest.raises(CoSimulationError, match="fmi2DoStep"):
+        simulate(_short(0.2), controller=failing)
+    assert simulate(_short(0.05), controller=failing).tobytes() == before.tobytes()
+    assert _child_pid() == pid
+
+
+@pytest.mark.parametrize("how", ["hangs", "dies"])
+def test_a_run_that_hangs_or_kills_its_child_ends_only_that_run(scenario, tmp_path, monkeypatch, how):
+    """A run of a child that has run others hangs (the FMU stops returning from 0.1 s) or its process is killed:
+    that run ends with CoSimulationError, and the next run goes on in a new child, with the rows it had before."""
+    import os
+    import signal
+
+    import orchestrator.engines.isolated as isolated
+
+    monkeypatch.setattr(isolated, "HANG_TIMEOUT", 3.0)
+    fmu = _build_fmu(tmp_path, _gain(scenario), hang_at=0.1)
+    before = simulate(_short(0.05), controller=fmu)
+    pid = _child_pid()
+    if how == "hangs":
+        with pytest.raises(CoSimulationError, match="no progress for 3 s"):
+            simulate(_short(0.2), controller=fmu)
+    else:
+        with pytest.raises(CoSimulationError, match="process ended with exit code -9"):
+            simulate(_short(0.05), controller=fmu, progress=lambda fraction: os.kill(pid, signal.SIGKILL))
+    assert simulate(_short(0.05), controller=fmu).tobytes() == before.tobytes()
+    assert _child_pid() != pid

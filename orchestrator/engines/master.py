@@ -57,14 +57,14 @@ class _Instance:
     after each step (``needed`` by other instances) and at the output instants (``recorded``), and
     their last values (``out``)."""
 
-    def __init__(self, name: str, fmu_path: Path, step: float):
+    def __init__(self, name: str, fmu_path: Path, step: float, unzip_dir=None):
         self.name = name
         self.step = step
         self.inputs: list[tuple[str, _Instance, str]] = []  # (input, source, source output)
         self.needed: list[str] = []
         self.recorded: list[str] = []
         self.out: dict[str, float] = {}
-        self.fmu = Fmu(fmu_path, name, logging_on=False)
+        self.fmu = Fmu(fmu_path, name, logging_on=False, unzip_dir=unzip_dir)
 
     def set_start_values(self, parameters: dict[str, tuple[str, str]]) -> None:
         """Each parameter in the FMU's declared type, whatever type the system file gives it."""
@@ -98,7 +98,7 @@ class _Instance:
 
 
 def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3, progress=None,
-                stop=None) -> np.ndarray:
+                stop=None, unpacked=None) -> np.ndarray:
     """Run the system of an .ssp from 0 to stop_time through its FMUs.
 
     The push on the bicycle is the plant's (its disturbance_* parameters in the system file);
@@ -117,6 +117,9 @@ def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3,
     progress, stop : callable, optional
         As in ``direct.simulate_direct``: told the fraction done; asked at each output instant
         whether to end the run (Interrupted).
+    unpacked : callable, optional
+        An FMU file -> its unzipped folder, kept by the caller (``isolated._Unpacked``: for many runs of the same
+        FMUs); by default each FMU is unzipped for the run and removed after it.
 
     Returns
     -------
@@ -143,7 +146,8 @@ def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3,
         with zipfile.ZipFile(ssp_path) as zf:
             zf.extractall(workdir)
         for c in system.components:
-            inst = _Instance(c.name, workdir / c.source, c.step)
+            fmu = workdir / c.source
+            inst = _Instance(c.name, fmu, c.step, unpacked(fmu) if unpacked else None)
             instances[c.name] = inst
             inst.fmu.call("fmi2SetupExperiment", c_int(0), c_double(0.0), c_double(0.0), c_int(1), c_double(stop_time))
             inst.fmu.call("fmi2EnterInitializationMode")
