@@ -306,6 +306,7 @@ def test_a_run_that_hangs_or_kills_its_child_ends_only_that_run(scenario, tmp_pa
             simulate(_short(0.2), controller=fmu)
     else:
         with pytest.raises(CoSimulationError, match="process ended with exit code -9"):
-            simulate(_short(0.05), controller=fmu, progress=lambda fraction: os.kill(pid, signal.SIGKILL))
+            # a run that cannot end before the kill lands: it would hang at 0.1 s
+            simulate(_short(0.2), controller=fmu, progress=lambda fraction: os.kill(pid, signal.SIGKILL))
     assert simulate(_short(0.05), controller=fmu).tobytes() == before.tobytes()
     assert _child_pid() != pid

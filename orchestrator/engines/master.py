@@ -131,8 +131,7 @@ def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3,
     ValueError
         Steps, output interval or stop time that do not fit the base step.
     CoSimulationError
-        An FMU call returned an error status: the instance, the call, the status and the FMU's
-        logged reason.
+        An FMU call returned an error status: the instance, the call, the status and the FMU's logged reason.
     """
     system = read_system(ssp_path)
     base = min(c.step for c in system.components)
@@ -145,17 +144,7 @@ def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3,
     try:
         with zipfile.ZipFile(ssp_path) as zf:
             zf.extractall(workdir)
-        for c in system.components:
-            fmu = workdir / c.source
-            inst = _Instance(c.name, fmu, c.step, unpacked(fmu) if unpacked else None)
-            instances[c.name] = inst
-            inst.fmu.call("fmi2SetupExperiment", c_int(0), c_double(0.0), c_double(0.0), c_int(1), c_double(stop_time))
-            inst.fmu.call("fmi2EnterInitializationMode")
-            inst.set_start_values(c.parameters)
-        for start, out, end, inp in system.connections:
-            instances[end].inputs.append((inp, instances[start], out))
-            if out not in instances[start].needed:
-                instances[start].needed.append(out)
+        _initialize(system, workdir, stop_time, unpacked, instances)
         push = {"tau_d": 0.0}
         sources = _record_sources(system, instances, push)
         for inst in instances.values():
@@ -168,6 +157,22 @@ def co_simulate(ssp_path: Path, stop_time: float, output_interval: float = 1e-3,
         for inst in instances.values():
             inst.fmu.close()
         shutil.rmtree(workdir, ignore_errors=True)
+
+
+def _initialize(system, workdir: Path, stop_time: float, unpacked, instances: dict) -> None:
+    """Instantiate each component's FMU from ``workdir`` into ``instances`` (as it goes, so that the caller frees
+    what was made), set up its experiment and start values in initialization mode, and wire the connections."""
+    for c in system.components:
+        fmu = workdir / c.source
+        inst = _Instance(c.name, fmu, c.step, unpacked(fmu) if unpacked else None)
+        instances[c.name] = inst
+        inst.fmu.call("fmi2SetupExperiment", c_int(0), c_double(0.0), c_double(0.0), c_int(1), c_double(stop_time))
+        inst.fmu.call("fmi2EnterInitializationMode")
+        inst.set_start_values(c.parameters)
+    for start, out, end, inp in system.connections:
+        instances[end].inputs.append((inp, instances[start], out))
+        if out not in instances[start].needed:
+            instances[start].needed.append(out)
 
 
 def _push(system) -> Pulse:
