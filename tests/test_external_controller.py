@@ -297,13 +297,16 @@ def test_a_run_that_hangs_or_kills_its_child_ends_only_that_run(scenario, tmp_pa
 
     import orchestrator.engines.isolated as isolated
 
-    monkeypatch.setattr(isolated, "HANG_TIMEOUT", 3.0)
     fmu = _build_fmu(tmp_path, _gain(scenario), hang_at=0.1)
     before = simulate(_short(0.05), controller=fmu)
     pid = _child_pid()
     if how == "hangs":
+        # 3 s without progress find the hang; a child's start-up keeps the usual timeout, which a loaded machine
+        # can need
+        monkeypatch.setattr(isolated, "HANG_TIMEOUT", 3.0)
         with pytest.raises(CoSimulationError, match="no progress for 3 s"):
             simulate(_short(0.2), controller=fmu)
+        monkeypatch.undo()
     else:
         with pytest.raises(CoSimulationError, match="process ended with exit code -9"):
             # a run that cannot end before the kill lands: it would hang at 0.1 s
