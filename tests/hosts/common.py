@@ -9,10 +9,11 @@ from fmpy.fmi2 import FMU2Slave
 NAMES = ("BicycleAcrobot", "DCMotorDrive", "Supervisor", "Sensors", "TorqueActuator")
 
 
-def load(fmu_dir, name, instance, unzipdir=None, callbacks=None, logging_on=False):
-    """(FMU2Slave instantiated, {variable name: valueReference}, unzip directory)."""
+def load(fmu_dir, name, instance, unzipdir=None, callbacks=None, logging_on=False, md=None):
+    """(FMU2Slave instantiated, {variable name: valueReference}, unzip directory); ``md``: the model description,
+    read here when not given."""
     path = f"{fmu_dir}/{name}.fmu"
-    md = read_model_description(path)
+    md = md or read_model_description(path)
     unzipdir = unzipdir or extract(path)
     f = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=name, instanceName=instance)
     f.instantiate(callbacks=callbacks, loggingOn=logging_on)

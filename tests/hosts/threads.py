@@ -23,13 +23,16 @@ if len(sys.argv) > 4 and sys.argv[4] == "no-pythonfmu":
 
     sys.meta_path.insert(0, _NoPythonfmu)
 
-from fmpy import extract  # noqa: E402
+from fmpy import extract, read_model_description  # noqa: E402
 
 from common import NAMES, load  # noqa: E402
 
 fmu_dir, names, n = sys.argv[1], sys.argv[2].split(","), int(sys.argv[3])
 assert all(name in NAMES for name in names), names
 unzipped = {name: extract(f"{fmu_dir}/{name}.fmu") for name in names}
+# read before the threads start: lxml's schema validation is not safe in threads, and the first FMI call is what
+# the threads make at once
+descriptions = {name: read_model_description(f"{fmu_dir}/{name}.fmu") for name in names}
 barrier = threading.Barrier(n)
 good = []
 
@@ -38,7 +41,7 @@ def run(i):
     name = names[i % len(names)]
     barrier.wait()
     try:
-        f, _, _ = load(fmu_dir, name, f"{name}{i}", unzipdir=unzipped[name])
+        f, _, _ = load(fmu_dir, name, f"{name}{i}", unzipdir=unzipped[name], md=descriptions[name])
     except Exception as exc:  # noqa: BLE001 - fmpy raises a bare Exception on NULL
         print(f"thread {i} ({name}): {exc}", flush=True)
         return
