@@ -96,7 +96,9 @@ def test_four_concurrent_runs_into_one_folder_leave_one_runs_matching_files(tmp_
     table = np.genfromtxt(tmp_path / "default.csv", delimiter=",", names=True, invalid_raise=True)
     assert len(table) == 501 and table["time"][-1] == pytest.approx(0.5, abs=1e-12)
     (assignment,) = json.loads((tmp_path / "default.json").read_text(encoding="utf-8"))["set"]
-    assert assignment == f"plant.theta_b0_deg={table['theta_b_deg'][0]:g}", assignment
+    name, _, value = assignment.partition("=")
+    assert name == "plant.theta_b0_deg" and float(value) in angles, assignment
+    assert table["theta_b_deg"][0] == pytest.approx(float(value), abs=1e-9), (assignment, table["theta_b_deg"][0])
     assert sorted(p.name for p in tmp_path.iterdir()) == ["default.csv", "default.json"]
 
 
