@@ -54,9 +54,6 @@ def _progress_bar(show: bool):
     return update, bar.close
 
 
-#: the shipped scenarios' folder (`list` reads their headers; it does not import orchestrator.config.scenario,
-#: which designs gains)
-SCENARIOS = SCENARIO_DIR
 #: the scenario families in the order `acrobike list` shows them: (heading, does a name belong to it)
 FAMILIES = (
     ("thesis figures, the thesis's timing (fig4_*: the controller at 1.25-100 µs, as continuous)",
@@ -110,7 +107,7 @@ def scenario_header(path: Path, depth: int = 0) -> dict[str, str]:
     return header
 
 
-def list_lines(folder: Path = SCENARIOS) -> list[str]:
+def list_lines(folder: Path = SCENARIO_DIR) -> list[str]:
     """The lines `acrobike list` prints: each family's heading, then its scenarios, columns aligned.
 
     Parameters

@@ -175,8 +175,7 @@ def run_one(I, X, P, C, D, ds, S, A, plan, criterion, result, trace, keep, writt
             if not has_actuator and not has_drive:
                 tau = tau_ref
             elif k % n_motor == 0:
-                lag, drive, tau, i_a, v_a = _actuate(A, D, has_actuator, lag, drive, tau_ref, t, n_motor * h, x[3],
-                                                     i_a, v_a)
+                lag, drive, tau, i_a, v_a = _actuate(A, D, has_actuator, lag, drive, tau_ref, t, n_motor * h, x[3])
         tau_d = _push(X, t)
         if k % n_out == 0:
             if keep:
@@ -236,11 +235,12 @@ def _sense(S, t, h_sens, n_next, x, sensed, ring):
 
 
 @kernel
-def _actuate(A, D, has_actuator, lag, drive, tau_ref, t, h_motor, omega_p, i_a, v_a):
-    """One step of the torque actuator (``has_actuator``) or of the drive: (lag, drive state, tau, i_a, v_a)."""
+def _actuate(A, D, has_actuator, lag, drive, tau_ref, t, h_motor, omega_p):
+    """One step of the torque actuator (``has_actuator``) or of the drive: (lag, drive state, tau, i_a, v_a; 0 A and
+    0 V without the drive)."""
     if has_actuator:
         lag, tau = ak.respond(A, lag, tau_ref, t, h_motor)
-        return lag, drive, tau, i_a, v_a
+        return lag, drive, tau, 0.0, 0.0
     drive = mk.step(D, drive, tau_ref, omega_p)
     return lag, drive, mk.torque(D, drive[2], drive[6]), drive[2], drive[1]
 
