@@ -190,6 +190,11 @@ def plant_spec() -> FmuSpec:
     for name, field_name in PUSH.items():
         unit, text, bounds = DISTURBANCE_PARAMETERS[field_name]
         s.add(name, "Real", "parameter", "fixed", 0.0, unit, text, bounds)
+    # added last, so that the value references before it stay as they were
+    s.add("compiled", "Boolean", "parameter", "fixed", False, None,
+          "true: step with numba's build of the plant's kernels (plant.compiler), the same numbers to the bit and "
+          "about ten times faster; needs numba in the host's Python (else the plant steps as Python and logs why); "
+          "the first use in a process loads the build from ~/.cache/acrobike/numba, or builds it in about 7 s")
     params = s.names("parameter")
     s.output_dependencies = {n: [] for n in s.names("output")}
     s.initial_dependencies = {n: params for n in s.names("output")}

@@ -138,6 +138,7 @@ class Setup:
     rates: Rates = field(default_factory=Rates)
     stop_time: float = 5.0
     max_substep: float = 1e-4
+    compiled_plant: bool = False  # the plant steps with numba's build of its step (plant.compiler)
 
 
 

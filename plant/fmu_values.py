@@ -1,8 +1,9 @@
 """The plant FMU's parameter values as the Python model takes them.
 
 BicycleAcrobot.fmu (``fmus.variables.plant_spec``) has the PlantParams fields and the limit model, the
-RK4 sub-step, the initial state and the push below. ``from_fmu_values`` is the one mapping from those
-values to the model, used by the FMU and by the orchestrator's direct simulation alike.
+RK4 sub-step, whether it steps compiled, the initial state and the push below. ``from_fmu_values`` is the
+one mapping from those values to the model, used by the FMU and by the orchestrator's direct simulation
+alike.
 """
 
 from __future__ import annotations
@@ -24,13 +25,14 @@ PUSH = {"disturbance_magnitude": "magnitude", "disturbance_start": "start", "dis
 @dataclass(frozen=True)
 class PlantValues:
     """What the plant FMU's parameters set: the physics, the limit model, the initial state, the
-    RK4 sub-step and the push."""
+    RK4 sub-step, the push and whether the plant steps compiled (plant.compiler)."""
 
     params: PlantParams
     limit_model: str
     x0: tuple[float, float, float, float]
     max_substep: float
     push: Pulse
+    compiled: bool = False
 
 
 def from_fmu_values(values: Mapping[str, Any]) -> PlantValues:
@@ -51,4 +53,5 @@ def from_fmu_values(values: Mapping[str, Any]) -> PlantValues:
                        limit_model=option_name(LIMIT_MODELS, values["limit_model"], "limit_model"),
                        x0=tuple(float(values[name]) for name in INITIAL_STATE),
                        max_substep=float(values["max_substep"]),
-                       push=Pulse(**{field: float(values[name]) for name, field in PUSH.items()}))
+                       push=Pulse(**{field: float(values[name]) for name, field in PUSH.items()}),
+                       compiled=bool(values["compiled"]))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from . import kernels
+from . import compiler, kernels
 from .dynamics import Acrobot
 from .limits import LIMIT_MODELS
 from .params import PlantParams
@@ -35,9 +35,14 @@ class BicyclePlant:
     max_substep : float
         Longest internal RK4 step, s, within ``MAX_SUBSTEP_BOUNDS``. A step that would need more
         than ``MAX_SUBSTEPS_PER_STEP`` sub-steps is refused (ValueError).
+    compiled : bool
+        Step with numba's build of ``plant.kernels.step`` (plant.compiler: the same numbers to the bit,
+        about ten times faster; the first use in a process loads it from the user's cache, or builds it in
+        about 7 s). Without numba the plant steps as Python, and ``compiled`` reads False.
     """
 
-    def __init__(self, params: PlantParams | None = None, limit_model: str = "thesis", max_substep: float = 1e-4):
+    def __init__(self, params: PlantParams | None = None, limit_model: str = "thesis", max_substep: float = 1e-4,
+                 compiled: bool = False):
         if limit_model not in LIMIT_MODELS:
             raise ValueError(f"unknown limit_model {limit_model!r}; choose one of {', '.join(LIMIT_MODELS)}")
         lo, hi = MAX_SUBSTEP_BOUNDS
@@ -53,6 +58,9 @@ class BicyclePlant:
         self.constants = kernels.PlantConstants(*self.model.constants, self.params.theta_b_lim,
                                                 self.params.theta_p_lim)
         self._lims = (self.params.theta_b_lim, self.params.theta_p_lim)
+        #: whether the steps run numba's build of the step kernel
+        self.compiled = bool(compiled) and compiler.available()
+        self._step = compiler.compiled_step() if self.compiled else kernels.step
         self.reset()
 
     # ----- state --------------------------------------------------------------------
@@ -151,7 +159,7 @@ class BicyclePlant:
         if not math.isfinite(tau_d):
             raise ValueError(f"input tau_d must be finite, got {tau_d!r}")
         n, dt = self.substeps(h)
-        status, x, at_b, at_p = kernels.step(self.constants, self.limit_code, self._x, self._at[0], self._at[1], n,
+        status, x, at_b, at_p = self._step(self.constants, self.limit_code, self._x, self._at[0], self._at[1], n,
                                              dt, float(tau), float(tau_d))
         if status == kernels.EVENTS:
             raise RuntimeError(f"more than {kernels.MAX_EVENTS_PER_SUBSTEP} limit events in one sub-step of "

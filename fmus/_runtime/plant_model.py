@@ -16,9 +16,13 @@ class Model:
 
     def __init__(self, v):
         values = from_fmu_values(v)
-        self.plant = BicyclePlant(values.params, values.limit_model, values.max_substep)
+        self.plant = BicyclePlant(values.params, values.limit_model, values.max_substep, values.compiled)
         self.plant.reset(*values.x0)
         self.pulse = values.push
+        #: logged when initialisation ends
+        self.notices = () if self.plant.compiled == values.compiled else (
+            "compiled = true, but numba cannot be imported in this Python: the plant steps as Python (the same "
+            "numbers, slower)",)
 
     def step(self, t, h, v):
         for length, push in self.pulse.pieces(t, h):

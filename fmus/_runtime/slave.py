@@ -54,9 +54,10 @@ class AcrobikeSlave(Fmi2Slave):
 
     VARIABLES: dicts with name, type, causality, variability, start, description and, for
     parameters, min and max, for outputs read (from the build). MODEL: a class with
-    ``__init__(values)`` (raises on bad parameters), ``step(t, h, values)``, ``source`` (the object
-    the outputs are read from, each by its ``read``), ``output(name)`` for each calculated
-    parameter, ``get_state()`` (a tuple of numbers) and ``set_state(state)``; see the *_model modules.
+    ``__init__(values)`` (raises on bad parameters), optionally ``notices`` (messages logged as warnings
+    when initialisation ends), ``step(t, h, values)``, ``source`` (the object the outputs are read from,
+    each by its ``read``), ``output(name)`` for each calculated parameter, ``get_state()`` (a tuple of
+    numbers) and ``set_state(state)``; see the *_model modules.
 
     Host mistakes (unknown value reference, wrong type, setting an output, a fixed parameter
     after initialisation, a parameter outside its bounds, state bytes that are not this FMU's)
@@ -243,6 +244,8 @@ class AcrobikeSlave(Fmi2Slave):
             self._model = None
             self._outputs.clear()
             raise FmiError(f"invalid parameters: {exc}; set valid ones and call it again") from None
+        for notice in getattr(self._model, "notices", ()):
+            self.log(notice, Fmi2Status.warning)
         self._outputs.clear()
         self._outputs.update((name, self._model.output(name)) for name in self._calculated)
         self._publish_outputs()

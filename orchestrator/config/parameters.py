@@ -212,11 +212,11 @@ def complete(instance: str, values: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def plant_from(values: dict[str, Any]) -> tuple[PlantParams, str, tuple, float]:
-    """(PlantParams, limit model name, initial state, max_substep) from plant parameters
+def plant_from(values: dict[str, Any]) -> tuple[PlantParams, str, tuple, float, bool]:
+    """(PlantParams, limit model name, initial state, max_substep, compiled) from plant parameters
     (``plant.fmu_values``, the FMU's own mapping)."""
     plant = plant_values(complete("plant", values))
-    return plant.params, plant.limit_model, plant.x0, plant.max_substep
+    return plant.params, plant.limit_model, plant.x0, plant.max_substep, plant.compiled
 
 
 def motor_from(values: dict[str, Any]) -> MotorParams:

@@ -213,14 +213,14 @@ class Scenario:
 
     def to_setup(self) -> Setup:
         """The direct simulation's Setup for this scenario."""
-        plant, limit_model, x0, max_substep = plant_from(self.params["plant"])
+        plant, limit_model, x0, max_substep, compiled = plant_from(self.params["plant"])
         controller, model = controller_from(self.fmu_parameters("controller"))
         motor = motor_from(self.params["motor"]) if "motor" in self.instances else None
         sensors = sensors_from(self.params["sensors"]) if "sensors" in self.instances else None
         actuator = actuator_from(self.params["actuator"]) if "actuator" in self.instances else None
         return Setup(plant=plant, limit_model=limit_model, controller=controller, controller_model=model,
                      motor=motor, sensors=sensors, actuator=actuator, x0=x0, disturbance=self.disturbance,
-                     rates=self.rates, stop_time=self.stop_time, max_substep=max_substep)
+                     rates=self.rates, stop_time=self.stop_time, max_substep=max_substep, compiled_plant=compiled)
 
 
 def _with_rate(rates: Rates, name: str, value, text: str) -> Rates:

@@ -31,6 +31,7 @@ from motor import kernels as mk
 from plant import kernels as pk
 from plant.kernel import kernel
 from plant.limits import LIMIT_MODELS
+from plant.simulator import BicyclePlant
 from plant.tolerances import TIME_TOL
 
 from ..evaluation import criterion as balance
@@ -352,10 +353,15 @@ def simulate_batch(setups: list[Setup], traces: bool = False, compiled: bool | N
 
 
 def main() -> int:
-    """Compile the engine (or load it from the cache) and say how long it took."""
+    """Compile the engine and the compiled plant's step (or load them from their caches) and say how long it
+    took."""
     t0 = time.perf_counter()
     prepare()
     print(f"batch engine ready in {time.perf_counter() - t0:.1f} s")
+    if jit.available():
+        t0 = time.perf_counter()
+        BicyclePlant(compiled=True).step(1e-3, 0.0)
+        print(f"compiled plant ready in {time.perf_counter() - t0:.1f} s")
     return 0
 
 

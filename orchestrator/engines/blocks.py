@@ -42,7 +42,7 @@ def build(setup: Setup) -> Blocks:
     if setup.motor is not None and setup.motor.reflect_rotor_inertia:
         # the rotor turns at θ̇b + R·θ̇p: its inertia belongs in the plant's M(θ)
         plant_params = plant_params.with_(J_rotor=setup.motor.J_rotor, gear_ratio=setup.motor.R)
-    plant = BicyclePlant(plant_params, setup.limit_model, setup.max_substep)
+    plant = BicyclePlant(plant_params, setup.limit_model, setup.max_substep, setup.compiled_plant)
     plant.reset(*setup.x0)
     ctrl = Supervisor(setup.controller, setup.controller_model or setup.plant)
     drive = DCMotorDrive(setup.motor) if setup.motor is not None else None

@@ -26,7 +26,7 @@ noise keeps a balancing controller from it. The categories:
 Each drawn category has ``DRAWS`` runs, each from one of the 46 starts drawn with it (seed ``SEED``): a
 score's standard error is at most √(0.25/100) = 5 %. Built-in strategies run on the batch engine, a user's
 controller (an FMU or a Python class, orchestrator.external) through ``sweeps.run_points`` on the Dask
-cluster, one run per task.
+cluster, one run per task, with the plant compiled (``COMPILED_PLANT``).
 """
 
 from __future__ import annotations
@@ -79,6 +79,9 @@ BUILT_IN = {
 }
 CATEGORIES = ("nominal", "model ±10 %", "model ±20 %", "sensors", "delay", "pushes", "bicycle drive",
               "swingup_motor drive", "torque noise", "torque response")
+#: A user's controller meets a plant that steps with numba's build of its kernels (plant.compiler: the same
+#: numbers to the bit, a run through the FMUs about twice as fast).
+COMPILED_PLANT = ("plant.compiled=true",)
 #: The torque actuator without lag or noise (motor.ActuatorParams' defaults); the cases set their own.
 IDEAL_ACTUATOR = {"T_tau": 0.0, "sigma_tau": 0.0, "noise_period": TORQUE_NOISE_PERIOD, "seed": 0}
 
@@ -218,6 +221,7 @@ def score(controller, client=None, scheduler: str | None = None, workers: int | 
                 points = [(*built_in, *p) for p in points]
                 rows = run_points(case.scenario, points, client=client, progress=progress)
             else:
+                points = [(*COMPILED_PLANT, *p) for p in points]
                 rows = run_points(case.scenario, points, client=client, progress=progress, controller=controller)
             up = int(sum(is_up(r) for r in rows))
             result["categories"][case.category] = {"runs": len(rows), "up": up,
