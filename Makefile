@@ -62,19 +62,24 @@ $(FMUSIM): $(shell find $(FMUSIM_SRC) -type f 2>/dev/null)
 
 fmusim: $(FMUSIM)
 
+# pytest and the Python children the tests start (CLI runs, hosts, isolated runs, Dask workers) cache their
+# bytecode in __pycache__ (gitignored; the FMU build and its hashes leave it out) even where the environment
+# sets PYTHONDONTWRITEBYTECODE: else each of them compiles the project and the test modules from source again
+PYTEST := env -u PYTHONDONTWRITEBYTECODE $(PY) -m pytest
+
 test: $(TEST_STAMP) $(FMU_STAMP) $(BATCH_STAMP) $(FMUSIM)
-	$(PY) -m pytest -q
+	$(PYTEST) -q
 
 # ruff: pyflakes, pycodestyle, bugbear and numpydoc docstring rules (pyproject.toml)
 lint: $(TEST_STAMP)
 	$(VENV)/bin/ruff check .
 
 test-slow: $(TEST_STAMP) $(BATCH_STAMP) $(FMUSIM)
-	$(PY) -m pytest -q -m slow
+	$(PYTEST) -q -m slow
 
 # the fast and the slow tests in one run
 test-all: $(TEST_STAMP) $(FMU_STAMP) $(BATCH_STAMP) $(FMUSIM)
-	$(PY) -m pytest -q -m 'slow or not slow'
+	$(PYTEST) -q -m 'slow or not slow'
 
 clean:
 	rm -rf $(VENV) build results
