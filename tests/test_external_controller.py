@@ -301,10 +301,10 @@ def test_a_run_that_hangs_or_kills_its_child_ends_only_that_run(scenario, tmp_pa
     before = simulate(_short(0.05), controller=fmu)
     pid = _child_pid()
     if how == "hangs":
-        # 3 s without progress find the hang; a child's start-up keeps the usual timeout, which a loaded machine
-        # can need
-        monkeypatch.setattr(isolated, "HANG_TIMEOUT", 3.0)
-        with pytest.raises(CoSimulationError, match="no progress for 3 s"):
+        # the child has started and loaded the FMUs (the run before): 1 s without progress finds the hang; a
+        # child's start-up keeps the usual timeout, which a loaded machine can need
+        monkeypatch.setattr(isolated, "HANG_TIMEOUT", 1.0)
+        with pytest.raises(CoSimulationError, match=r"no progress for 1 s after t = 0\.098 s"):   # its last report
             simulate(_short(0.2), controller=fmu)
         monkeypatch.undo()
     else:
