@@ -10,15 +10,13 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
 from motor.actuator import ActuatorParams, TorqueActuator
 
-from conftest import last_error
+from conftest import cli, last_error
 
 #: A swing-up with both on: 5 ms of lag, 2 N m of noise (the plant and the actuator at 0.1 ms).
 LAG_AND_NOISE = ("actuator.T_tau=0.005", "actuator.sigma_tau=2.0", "actuator.seed=7")
@@ -161,8 +159,7 @@ def test_the_cli_refuses_a_bad_parameter_in_one_line_with_exit_2(tmp_path, line,
     path.write_text(f'base = "swingup"\nsystem = "ideal_actuator"\nstop_time = 0.01\n[actuator]\n{line}\n'
                     'T_tau = 0.0\nsigma_tau = 0.0\nnoise_period = 0.001\nseed = 0\n'.replace(
                         f"{line.split(' = ')[0]} = 0.0\n", ""), encoding="utf-8")
-    done = subprocess.run([sys.executable, "-m", "orchestrator", "run", str(path), "--direct", "--out",
-                           str(tmp_path / "out")], capture_output=True, text=True)
+    done = cli("run", path, "--direct", "--out", tmp_path / "out")
     assert done.returncode == 2, done
     assert text in done.stderr and len(done.stderr.strip().splitlines()) == 1, done.stderr
 

@@ -25,7 +25,7 @@ from orchestrator import load_scenario, simulate
 from orchestrator.external import ControllerInterfaceError, check_controller_fmu
 from orchestrator.output.recording import write_csv
 
-from conftest import cli_process
+from conftest import cli, cli_process
 from test_external_controller import SCENARIO, STOP, _edited, _gain, _rename, _unit
 
 SOURCE = Path(__file__).parent / "user_controller" / "c_lqr"
@@ -142,7 +142,7 @@ def test_a_c_fmu_that_does_not_fit_is_refused_in_one_line(scenario, c_fmu, tmp_p
 
 def test_the_cli_refuses_a_c_fmu_without_tau_ref_before_it_runs(c_fmu, tmp_path):
     broken = _edited(c_fmu, tmp_path / "broken.fmu", _rename("tau_ref", "torque"))
-    run = cli_process("run", SCENARIO, "--controller", broken, "--out", tmp_path / "out")
+    run = cli("run", SCENARIO, "--controller", broken, "--out", tmp_path / "out")
     assert run.returncode == 2
     assert run.stderr.strip().splitlines()[-1].endswith("controller FMU broken.fmu: no output 'tau_ref' (Real, N.m)")
     assert "Traceback" not in run.stderr and not (tmp_path / "out" / f"{SCENARIO}.csv").exists()
@@ -168,7 +168,7 @@ def test_a_model_description_that_does_not_validate_is_refused_before_the_run(c_
     assert len(lines) == 9 and all(row.startswith("controller FMU broken.fmu: its modelDescription.xml does not "
                                                   "validate: The unit ") for row in lines), lines
     assert 'The unit "N.m" of variable "tau_ref"' in lines[4]
-    run = cli_process("run", SCENARIO, "--controller", broken, "--out", tmp_path / "out")
+    run = cli("run", SCENARIO, "--controller", broken, "--out", tmp_path / "out")
     assert run.returncode == 2 and lines[4] in run.stderr and "Traceback" not in run.stderr
 
 
