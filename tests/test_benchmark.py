@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 
 import pytest
 
 from orchestrator.studies import benchmark
+
+from conftest import cli
 
 
 @pytest.fixture(scope="module")
@@ -67,21 +67,19 @@ def test_a_quick_look_at_the_learned_throw(dask_client):
     assert "nominal" in benchmark.table(result).splitlines()[1]
 
 
-def test_a_part_of_the_benchmark_runs_only_its_categories_and_an_unknown_one_is_one_line():
-    from orchestrator.studies.sweeps import Cluster
-
-    with Cluster(workers=1) as client:
-        result = benchmark.score("lqr", client=client, progress=False, limit=1, categories=["torque response"])
+def test_a_part_of_the_benchmark_runs_only_its_categories_and_an_unknown_one_is_one_line(dask_client):
+    """On the session's in-process cluster: run_points on worker processes has its own tests
+    (tests/test_sweep_commands.py)."""
+    result = benchmark.score("lqr", client=dask_client, progress=False, limit=1, categories=["torque response"])
     assert list(result["categories"]) == ["torque response"] and result["categories"]["torque response"]["runs"] == 1
-    run = subprocess.run([sys.executable, "-m", "orchestrator", "benchmark", "lqr", "--category", "torque nois"],
-                         capture_output=True, text=True)
+    run = cli("benchmark", "lqr", "--category", "torque nois")
     assert run.returncode == 2
     assert "unknown category 'torque nois'; did you mean `torque noise`?" in run.stderr, run.stderr
     assert len(run.stderr.strip().splitlines()) == 1
 
 
 def test_an_unknown_controller_is_one_line_and_exit_code_2():
-    run = subprocess.run([sys.executable, "-m", "orchestrator", "benchmark", "lqrr"], capture_output=True, text=True)
+    run = cli("benchmark", "lqrr")
     assert run.returncode == 2
     assert "unknown controller 'lqrr'" in run.stderr and "Traceback" not in run.stderr
 
