@@ -6,7 +6,6 @@ import shutil
 import socket
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -159,8 +158,7 @@ def test_a_started_dask_scheduler_and_worker_give_the_local_result(tmp_path):
     port = address.rsplit(":", 1)[1]
     procs = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", port, "--no-dashboard"],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
-    try:
-        time.sleep(1.0)
+    try:   # the worker waits for the scheduler to listen (it retries its connection), so both start at once
         procs.append(subprocess.Popen([dask, "worker", address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=str(tmp_path)))
         with Client(address, timeout="20s") as client:
