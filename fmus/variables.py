@@ -30,9 +30,8 @@ from controller import (
     U0_MODES,
     ControllerParams,
     SensorParams,
-    Supervisor,
 )
-from controller.fmu_values import GAINS
+from controller.fmu_values import GAINS, START_GAINS
 from motor import CONTROL_MODES, DCMotorDrive, MotorParams
 from motor.actuator import ActuatorParams
 from motor.fmu_values import NOT_EXPOSED as MOTOR_NOT_EXPOSED
@@ -255,7 +254,6 @@ def motor_spec() -> FmuSpec:
 def supervisor_spec() -> FmuSpec:
     """Supervisor.fmu: ControllerParams' fields, the gains and the controller's plant model."""
     defaults = ControllerParams()
-    nominal = Supervisor(defaults, PlantParams())  # the design for the default plant: start values of K_i
     s = FmuSpec("Supervisor", "Swing-up and LQR balance supervisor (thesis ch. 4), controller.Supervisor",
                 ("plant", "controller"), "supervisor_model",
                 default_experiment=dict(startTime=0.0, stopTime=0.1, stepSize=defaults.sample_period))
@@ -271,7 +269,7 @@ def supervisor_spec() -> FmuSpec:
           f"{MODE_SWING_UP_2} Lai's law 2, {MODE_BALANCE} LQR balance", (0, MODE_BALANCE))
     s.add("strategy", "Integer", "parameter", "fixed", STRATEGIES[defaults.strategy], None,
           f"control strategy: {_options(STRATEGIES)} (ch. 4)", (min(STRATEGIES.values()), max(STRATEGIES.values())))
-    _add_gains(s, nominal)
+    _add_gains(s)
     _add_controller_fields(s)
     for name, default, unit, description, source, lo, hi in PlantParams.field_info():
         if name in PLANT_MODEL_FIELDS:
@@ -287,9 +285,9 @@ def supervisor_spec() -> FmuSpec:
     return s
 
 
-def _add_gains(s: FmuSpec, nominal: Supervisor) -> None:
-    """The LQR and PFL-LQR gains: whether each is designed in the FMU, the given values (start: ``nominal``'s
-    design) and those in use."""
+def _add_gains(s: FmuSpec) -> None:
+    """The LQR and PFL-LQR gains: whether each is designed in the FMU, the given values (start: the design for
+    the default plant, ``START_GAINS``) and those in use."""
     states = ("theta_b", "theta_p", "omega_b", "omega_p")
     for prefix, field_name, units, law, weights in (
             ("K", "K", ("N.m/rad", "N.m/rad", "N.m.s/rad", "N.m.s/rad"), "LQR gain (tau = -K x, Eq. 4.12/4.16)",
@@ -301,7 +299,7 @@ def _add_gains(s: FmuSpec, nominal: Supervisor) -> None:
               f"true: {prefix}_1..{prefix}_4 are designed at exitInitializationMode from this FMU's plant model "
               f"with Q = {q}*I, R = {r} ({eqs}), for the sampled loop with lqr_discrete; false: the given "
               f"{prefix}_1..{prefix}_4 are used")
-        for i, (k, unit, x) in enumerate(zip(getattr(nominal, field_name), units, states, strict=True), 1):
+        for i, (k, unit, x) in enumerate(zip(START_GAINS[field_name], units, states, strict=True), 1):
             s.add(f"{prefix}_{i}", "Real", "parameter", "fixed", k, unit,
                   f"{law} on {x}, used when design_{prefix} is false; start: the design for the default plant",
                   GAIN_BOUNDS)

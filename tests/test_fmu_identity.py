@@ -68,8 +68,8 @@ def _measured(t):
 def test_supervisor_bit_identical(load, strategy):
     fmu = load("Supervisor").init({"strategy": STRATEGIES[strategy], "tau_max": 80.0})
     ref = Supervisor(ControllerParams(strategy=strategy, tau_max=80.0), PlantParams())
-    assert fmu.get("K_1", "K_2", "K_3", "K_4") == ref.K
-    assert fmu.get("K_pfl_1", "K_pfl_2", "K_pfl_3", "K_pfl_4") == ref.K_pfl
+    assert fmu.get(*(f"K_active_{i}" for i in range(1, 5))) == ref.K
+    assert fmu.get(*(f"K_pfl_active_{i}" for i in range(1, 5))) == ref.K_pfl
     modes = set()
     for t, h in _steps((200, 1e-3), (200, 5e-4), (100, 2e-4)):
         x = _measured(t)

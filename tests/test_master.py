@@ -44,6 +44,25 @@ def test_the_fmus_gains_are_python_controls_lqr(load):
         assert np.allclose(got, K.ravel(), rtol=1e-9, atol=0.0), (prefix, got, K)
 
 
+def test_the_declared_start_gains_are_python_controls_lqr_for_the_default_plant(load):
+    """K_i and K_pfl_i start at the default plant's continuous designs, written as numbers (their last digits
+    would follow the machine's LAPACK): to 1e-9 of python-control's; the FMU declares exactly these."""
+    import control
+
+    from controller.fmu_values import START_GAINS, gain_names
+    from plant import Acrobot, PlantParams, linearize_pfl, linearize_upright
+
+    model = Acrobot(PlantParams())
+    declared = parameters("controller")
+    for prefix, linearize, q in (("K", linearize_upright, 0.1), ("K_pfl", linearize_pfl, 1000.0)):
+        A, B = linearize(model)
+        K, _, _ = control.lqr(A, B, q * np.eye(4), np.eye(1))
+        assert np.allclose(START_GAINS[prefix], K.ravel(), rtol=1e-9, atol=0.0), (prefix, K)
+        assert [declared[n]["start"] for n in gain_names(prefix)] == list(START_GAINS[prefix])
+    f = load("Supervisor").init({})
+    assert np.allclose(f.get(*(f"K_active_{i}" for i in range(1, 5))), START_GAINS["K"], rtol=1e-9, atol=0.0)
+
+
 def test_the_fmus_sampled_loop_gains_are_python_controls_dlqr(load):
     """lqr_discrete: the same weights on the zero-order-hold model at sample_period (c2d, dlqr)."""
     import control
