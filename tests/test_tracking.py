@@ -75,8 +75,10 @@ def test_the_state_restores_the_tracker_mid_flight():
 @pytest.mark.slow
 def test_the_shipped_plan_is_the_optimiser_s(tmp_path):
     """controller/optimal_trajectory.py is what `python -m orchestrator.studies.optimal_study --ship` writes for its
-    drive (three guesses of the swing-up solve: `make test-slow`; tests/test_optimal.py solves swing-ups in
-    `make test`)."""
+    drive (six guesses of the swing-up solve: `make test-slow`; tests/test_optimal.py solves swing-ups in
+    `make test`): the same optimum, to the duration's 1e-6 s. IPOPT's iterates follow the machine's rounding, so
+    the nodes are compared to 1e-3 rad and 1e-2 A (1.1e-4 rad and 6.4e-4 A apart between two machines; the
+    next-best throw lasts 7 ms longer and its nodes lie far further off)."""
     shipped = runpy.run_path(str(TRAJECTORY_MODULE))
     drive = shipped["DRIVE"]
     path = tmp_path / "plan.py"
@@ -84,5 +86,5 @@ def test_the_shipped_plan_is_the_optimiser_s(tmp_path):
     again = runpy.run_path(str(path))
     assert again["REST"] == shipped["REST"]
     assert again["T_END"] == pytest.approx(shipped["T_END"], abs=1e-6)
-    for name in ("T", "X", "U"):
-        assert np.allclose(again[name], shipped[name], rtol=0, atol=1e-5), name
+    for name, tolerance in (("T", 1e-5), ("X", 1e-3), ("U", 1e-2)):
+        assert np.allclose(again[name], shipped[name], rtol=0, atol=tolerance), name

@@ -288,7 +288,7 @@ def ship(R: float, V_batt: float, I_max: float, margin: float, path: Path = TRAJ
     plant, drive = drive_plant(R, V_batt * margin, I_max * margin)
     problem = SwingupProblem(plant, drive, plant.theta_b_lim, plant.theta_p_lim, nodes=nodes,
                              theta_p_margin=math.radians(theta_p_margin_deg), smoothing=smoothing)
-    sol = solve(problem, guesses=3)
+    sol = solve(problem, guesses=6)   # three miss the shipped optimum on some machines (docs/optimal_swingup.md)
     if not sol.feasible:
         raise ValueError(f"no swing-up at {margin:g} of {V_batt:g} V, {I_max:g} A, {R:g}:1: {sol.status}")
     path.write_text(_trajectory_module(sol, R, V_batt, I_max, margin))
