@@ -23,7 +23,7 @@ GAINS = ("K", "K_pfl")
 #: The start values of <gain>_1..<gain>_4: the continuous designs for the default plant with the default
 #: weights (Eq. 4.14-4.16, Eq. 4.39-4.40) [N m/rad, N m/rad, N m s/rad, N m s/rad; 1/s², 1/s², 1/s, 1/s].
 #: Written as numbers because the Riccati solution's last digits (1e-13 relative) depend on the machine's
-#: LAPACK kernels: an FMU's declared start values must not; tests/test_fmu_values.py checks them against
+#: LAPACK kernels: an FMU's declared start values must not; tests/test_master.py checks them against
 #: the design to 1e-9.
 START_GAINS = {"K": (-975.6281046019716, -57.236419839820634, -227.34411813139135, -19.74186292024012),
                "K_pfl": (-9180.468511861516, -570.2094783355988, -2154.7583537137616, -173.94804879131516)}
