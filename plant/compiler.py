@@ -60,8 +60,6 @@ def user_cache_dir() -> Path:
 _KERNELS_SOURCE = (Path(__file__).parent / "kernels.py").read_text(encoding="utf-8")
 #: resolved source file -> (the key of its builds, the folder they are cached in or None beside the file)
 _BUILDS: dict[str, tuple[str, Path | None]] = {}
-
-
 #: the kernels registered with numba, each once: a jitable, or its own compiled form
 _REGISTERED: set = set()
 
@@ -82,7 +80,7 @@ def _register(numba, kernels, special) -> None:
 
 
 def _install_locator(caching) -> None:
-    """Put the kernel-code locator first in numba's list: it answers for the files ``compile`` builds from."""
+    """Put the kernel-code locator first in numba's list: it answers for the files ``compile_kernel`` builds from."""
 
     class KernelCodeLocator(caching.InTreeCacheLocator):
         def __init__(self, py_func, py_file):

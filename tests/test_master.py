@@ -30,34 +30,39 @@ def test_gains_follow_the_plant_through_the_fmus(fmu_dir):
     assert abs(cosim["theta_b_deg"][-1]) < 0.05 and cosim["mode"][-1] == 3  # balanced
 
 
-def test_the_fmus_gains_are_python_controls_lqr(load):
+def _python_controls_lqr(params) -> dict[str, np.ndarray]:
+    """python-control's continuous LQR and PFL-LQR gains for the plant ``params`` with the default weights
+    (Eq. 4.14-4.16, Eq. 4.39-4.40)."""
     import control
 
-    from plant import Acrobot, PlantParams, linearize_pfl, linearize_upright
+    from plant import Acrobot, linearize_pfl, linearize_upright
 
-    f = load("Supervisor").init({"m_p": 8.0, "l": 0.8})
-    model = Acrobot(PlantParams(m_p=8.0, l=0.8))
+    model = Acrobot(params)
+    gains = {}
     for prefix, linearize, q in (("K", linearize_upright, 0.1), ("K_pfl", linearize_pfl, 1000.0)):
         A, B = linearize(model)
-        K, _, _ = control.lqr(A, B, q * np.eye(4), np.eye(1))
+        gains[prefix] = control.lqr(A, B, q * np.eye(4), np.eye(1))[0].ravel()
+    return gains
+
+
+def test_the_fmus_gains_are_python_controls_lqr(load):
+    from plant import PlantParams
+
+    f = load("Supervisor").init({"m_p": 8.0, "l": 0.8})
+    for prefix, K in _python_controls_lqr(PlantParams(m_p=8.0, l=0.8)).items():
         got = np.array(f.get(*(f"{prefix}_active_{i}" for i in range(1, 5))))
-        assert np.allclose(got, K.ravel(), rtol=1e-9, atol=0.0), (prefix, got, K)
+        assert np.allclose(got, K, rtol=1e-9, atol=0.0), (prefix, got, K)
 
 
 def test_the_declared_start_gains_are_python_controls_lqr_for_the_default_plant(load):
     """K_i and K_pfl_i start at the default plant's continuous designs, written as numbers (their last digits
     would follow the machine's LAPACK): to 1e-9 of python-control's; the FMU declares exactly these."""
-    import control
-
     from controller.fmu_values import START_GAINS, gain_names
-    from plant import Acrobot, PlantParams, linearize_pfl, linearize_upright
+    from plant import PlantParams
 
-    model = Acrobot(PlantParams())
     declared = parameters("controller")
-    for prefix, linearize, q in (("K", linearize_upright, 0.1), ("K_pfl", linearize_pfl, 1000.0)):
-        A, B = linearize(model)
-        K, _, _ = control.lqr(A, B, q * np.eye(4), np.eye(1))
-        assert np.allclose(START_GAINS[prefix], K.ravel(), rtol=1e-9, atol=0.0), (prefix, K)
+    for prefix, K in _python_controls_lqr(PlantParams()).items():
+        assert np.allclose(START_GAINS[prefix], K, rtol=1e-9, atol=0.0), (prefix, K)
         assert [declared[n]["start"] for n in gain_names(prefix)] == list(START_GAINS[prefix])
     f = load("Supervisor").init({})
     assert np.allclose(f.get(*(f"K_active_{i}" for i in range(1, 5))), START_GAINS["K"], rtol=1e-9, atol=0.0)
